@@ -14,7 +14,13 @@ VERSION := 0.1.0
 PKGS      := gsl libcjson libmicrohttpd
 DEB_BUILD := build-essential pkg-config libgsl-dev libcjson-dev libmicrohttpd-dev
 DEB_TEST  := libcmocka-dev curl python3 python3-mpmath valgrind
-DEB_ALL   := $(DEB_BUILD) $(DEB_TEST)
+# Tools the script suites run (tests/scripts/*.sh): wrk for load, npm (and
+# Debian's nodejs with it) for the browser test, nginx and openssl for the
+# reverse-proxy test, promtool (prometheus) to lint /metrics,
+# systemd-analyze (systemd) to verify the unit, buildah and mmdebstrap for
+# the container test.  A tool already on PATH counts as installed.
+DEB_TOOLS := wrk npm nginx openssl prometheus systemd buildah mmdebstrap
+DEB_ALL   := $(DEB_BUILD) $(DEB_TEST) $(DEB_TOOLS)
 
 WARN    := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
            -Wpointer-arith -Wformat=2 -Wundef -Wvla
@@ -85,19 +91,31 @@ scripts: $(BINDIR)/granmix $(BINDIR)/granmixd
 	@fail=0; for s in tests/scripts/*.sh; do [ -f "$$s" ] || continue; echo "== $$s"; \
 	  GM_BIN=$(CURDIR)/$(BINDIR) bash "$$s" || fail=1; done; exit $$fail
 
+# make run PORT=8081 BIND=0.0.0.0: where granmixd listens.
+PORT ?= 8080
+BIND ?= 127.0.0.1
 run: deps all
-	@echo "granmixd on http://127.0.0.1:8080 — try:"
-	@echo "  curl -s localhost:8080/v1/example | curl -s -d @- localhost:8080/v1/msd"
-	./$(BINDIR)/granmixd --bind 127.0.0.1 --port 8080
+	@echo "granmixd on http://$(BIND):$(PORT) — try:"
+	@echo "  curl -s localhost:$(PORT)/v1/example | curl -s -d @- localhost:$(PORT)/v1/msd"
+	./$(BINDIR)/granmixd --bind $(BIND) --port $(PORT)
 
 # Installs the Debian packages that are missing, when root; otherwise prints
 # the command.  deps-check only warns, so that `make` alone never installs.
+# A package counts as present when dpkg has it or a command of its name is on
+# PATH (a node from elsewhere satisfies npm).  Services that come with a
+# package (nginx, prometheus) are not started: a policy-rc.d refuses it for
+# the time of the install, when there is none already.
 deps:
-	@missing=""; for p in $(DEB_ALL); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	@missing=""; for p in $(DEB_ALL); do dpkg -s $$p >/dev/null 2>&1 || \
+	  command -v $$(case $$p in prometheus) echo promtool;; systemd) echo systemd-analyze;; *) echo $$p;; esac) >/dev/null 2>&1 || \
+	  missing="$$missing $$p"; done; \
 	if [ -z "$$missing" ]; then exit 0; fi; \
 	if [ "$$(id -u)" = 0 ]; then \
-	  echo "installing:$$missing"; \
-	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing; \
+	  echo "installing:$$missing"; rc=/usr/sbin/policy-rc.d; own=; \
+	  if [ ! -e $$rc ]; then printf '#!/bin/sh\nexit 101\n' >$$rc && chmod 755 $$rc && own=1; fi; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
+	    -o DPkg::Lock::Timeout=600 --no-install-recommends $$missing; st=$$?; \
+	  [ -z "$$own" ] || rm -f $$rc; exit $$st; \
 	else echo "missing packages; run: sudo apt-get install$$missing"; exit 1; fi
 deps-check:
 	@pkg-config --exists $(PKGS) || { echo "build dependencies missing: run 'make deps'"; exit 1; }

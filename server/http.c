@@ -19,6 +19,7 @@
 #include "api/handle.h"
 #include "api/openapi.h"
 #include "server/auth.h"
+#include "server/bindhint.h"
 #include "server/compute.h"
 #include "server/conns.h"
 #include "server/cors.h"
@@ -624,8 +625,7 @@ gm_server *gm_server_start(const gm_config *cfg, char *err, size_t errlen)
         MHD_OPTION_NOTIFY_COMPLETED, on_completed, srv, MHD_OPTION_NOTIFY_CONNECTION, on_connection,
         srv, MHD_OPTION_END);
     if (srv->daemon == NULL) {
-        snprintf(err, errlen, "cannot listen on %s port %u (in use, or not an address here?)",
-                 cfg->bind, cfg->port);
+        gm_bind_hint((const struct sockaddr *)&ss, sslen, cfg->bind, cfg->port, err, errlen);
         gm_server_stop(srv);
         return NULL;
     }
@@ -669,7 +669,7 @@ void gm_server_stop(gm_server *srv)
         MHD_stop_daemon(srv->daemon);
     gm_guard_free(srv->guard);
     gm_conns_free(srv->conns);
-    cJSON_free(srv->version_body);
+    free(srv->version_body);
     free(srv->example_body);
     free(srv);
 }

@@ -56,7 +56,7 @@ int main(int argc, char **argv)
     pthread_sigmask(SIG_BLOCK, &stop_signals, NULL);
 
     gm_log_set_access(cfg.access_log);
-    char err[256];
+    char err[512];
     gm_server *srv = gm_server_start(&cfg, err, sizeof err);
     if (srv == NULL) {
         gm_log_info("%s", err);

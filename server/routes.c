@@ -63,6 +63,16 @@ char *gm_route_version_body(size_t *length)
     cJSON_Delete(o);
     if (text == NULL)
         return NULL;
-    *length = strlen(text);
-    return text;
+    /* One byte more for the newline every body ends with. */
+    size_t n = strlen(text);
+    char *line = malloc(n + 2);
+    if (line != NULL)
+        memcpy(line, text, n);
+    cJSON_free(text);
+    if (line == NULL)
+        return NULL;
+    line[n] = '\n';
+    line[n + 1] = '\0';
+    *length = n + 1;
+    return line;
 }

@@ -33,10 +33,11 @@ const gm_route *gm_route_find(const char *path);
 int gm_route_allows(const gm_route *route, const char *method);
 
 /* The GET /v1/version body:
- *   {"version":"0.1.0","api":"v1","microhttpd":"0.9.75","gsl":"2.7.1","cjson":"1.7.15"}
- * malloc'ed and NUL-terminated, length in *length; NULL out of memory. */
+ *   {"version":"0.1.0","api":"v1","microhttpd":"0.9.75","gsl":"2.7.1","cjson":"1.7.15"}\n
+ * malloc'ed (free it) and NUL-terminated, length in *length; NULL out of memory. */
 char *gm_route_version_body(size_t *length);
 
-#define GM_HEALTHZ_BODY "{\"status\":\"ok\"}"
+/* Like every body granmixd sends, it ends with a newline. */
+#define GM_HEALTHZ_BODY "{\"status\":\"ok\"}\n"
 
 #endif

@@ -229,7 +229,7 @@ check "X-Content-Type-Options: nosniff on every response" test $nosniff = 1
 sleep 0.2
 grep '"request_id":"trace-42.abc"' "$tmp/main.log" | tail -1 >"$tmp/logline.b"
 check "access log: one JSON line with method, path, status, bytes, us, request id" js logline "
-d['method'] == 'GET' and d['path'] == '/healthz' and d['status'] == 200 and d['bytes'] == 15 and
+d['method'] == 'GET' and d['path'] == '/healthz' and d['status'] == 200 and d['bytes'] == 16 and
 isinstance(d['us'], int) and d['us'] >= 0 and d['remote'] == '127.0.0.1' and d['ts'].endswith('Z')"
 
 # 20 clients at once, each with its own mixture: each gets its own answer.
