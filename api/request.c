@@ -10,6 +10,7 @@
 #include "core/limits.h"
 #include "core/mixture.h"
 #include "json_strict.h"
+#include "loggrid.h"
 #include "json_write.h"
 #include "numwriter.h"
 #include "render.h"
@@ -401,7 +402,8 @@ static void gm_parse_restitution(const cJSON *obj, gm_input *in, gm_problem *p)
 }
 
 /* Fills in->times from a grid object {from, to, points, spacing}.  The
- * endpoints are exact; a log grid is from * exp(j ln(to/from) / (points-1)). */
+ * endpoints are exact; a log grid is from * exp(j ln(to/from) / (points-1)),
+ * with its decades exact (api/loggrid.h). */
 static void gm_parse_grid(const cJSON *obj, gm_input *in, gm_problem *p)
 {
     const cJSON *f[GM_COUNT(gm_grid_fields)];
@@ -463,13 +465,9 @@ static void gm_parse_grid(const cJSON *obj, gm_input *in, gm_problem *p)
     if (n > 1) {
         double last = (double)(n - 1);
         if (spacing == 0) {
-            double span = log(to) - log(from); /* not log(to/from): that can overflow */
-            for (size_t j = 1; j + 1 < n; j++) {
-                double x = (double)j * span / last;
-                double t = from * exp(x);
-                /* exp(x) alone overflows for a grid from a denormal to near DBL_MAX */
-                in->times[j] = isfinite(t) ? t : exp(log(from) + x);
-            }
+            /* api/loggrid.h: decades exact */
+            for (size_t j = 1; j + 1 < n; j++)
+                in->times[j] = gm_log_grid_point(from, to, j, n - 1);
         } else {
             for (size_t j = 1; j + 1 < n; j++)
                 in->times[j] = from + (to - from) * ((double)j / last);

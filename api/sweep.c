@@ -13,6 +13,7 @@
 #include "core/limits.h"
 #include "core/scene.h"
 #include "json_write.h"
+#include "loggrid.h"
 #include "numwriter.h"
 #include "problem.h"
 #include "render.h"
@@ -274,7 +275,8 @@ static void gm_axis_values(gm_axis *ax, const cJSON *arr, const char *at, gm_pro
 }
 
 /* Reads a grid {from, to, points, spacing}: the endpoints are exact, a log
- * grid is from * exp(j ln(to/from) / (points - 1)); from > to runs down. */
+ * grid is from * exp(j ln(to/from) / (points - 1)), decades exact
+ * (api/loggrid.h); from > to runs down. */
 static void gm_axis_grid(gm_axis *ax, const cJSON *const *f, const char *at, gm_problem *p)
 {
     char ptr[64], b1[GM_DOUBLE_BUF_SIZE], b2[GM_DOUBLE_BUF_SIZE];
@@ -351,10 +353,9 @@ static void gm_axis_grid(gm_axis *ax, const cJSON *const *f, const char *at, gm_
     }
     v[0] = from;
     double last = (double)(n - 1);
-    double span = log_spacing ? log(to) - log(from) : 0;
     for (size_t j = 1; j + 1 < n; j++) {
         double x = (double)j / last;
-        v[j] = log_spacing ? from * exp(x * span) : from + (to - from) * x;
+        v[j] = log_spacing ? gm_log_grid_point(from, to, j, n - 1) : from + (to - from) * x;
     }
     if (n > 1)
         v[n - 1] = to;

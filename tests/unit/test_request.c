@@ -785,7 +785,12 @@ static void test_times_grid(void **state)
     assert_true(s->times[49] == 1e4);
     for (size_t j = 1; j < 50; j++) {
         assert_true(s->times[j] > s->times[j - 1]);
-        if (j < 49)
+        /* the 7 decades fall on every 7th point: exactly 10^k there
+         * (strtod's nearest double), the exp form elsewhere */
+        static const double decade[] = {1e-3, 1e-2, 1e-1, 1, 1e1, 1e2, 1e3, 1e4};
+        if (j % 7 == 0)
+            assert_true(s->times[j] == decade[j / 7]);
+        else
             assert_true(s->times[j] == 1e-3 * exp((double)j * (log(1e4) - log(1e-3)) / 49.0));
     }
     assert_true(fabs(s->times[7] / s->times[6] - s->times[30] / s->times[29]) < 1e-12);
