@@ -195,8 +195,8 @@ def write(out, dest):
                  "single error", "steps", "ms", "two/single"], rows))
         w("")
     if fails:
-        w("⚠ = the reported estimate is *below* the true error (model.md asks for an estimate "
-          "not smaller than the true error): " + "; ".join(
+        w("⚠ = the reported estimate is *below* the true error (it must "
+          "never be smaller than the true error): " + "; ".join(
               "%s at %.0e: error %.2e, estimate %.2e" % f for f in fails) + ".")
     else:
         w("In every two-pass row the reported estimate covers the true error.")

@@ -9,7 +9,7 @@
  * chaos, homogeneous state): a pair (a of species k, b of species i)
  * collides at the rate
  *
- *     pi sigma_ki^2 g2_ki |v_a - v_b| / V          (model.md, DSMC notes)
+ *     pi sigma_ki^2 g2_ki |v_a - v_b| / V
  *
  * with one statistical weight for every particle (N_k proportional to n_k,
  * V = N_hosts / n), and the unit vector e of the collision has the density
@@ -57,7 +57,7 @@
  * from the prepared mixture. */
 typedef struct gm_dsmc_pair {
     double inv_m_k, inv_m_i; /* 1/m */
-    double alpha, eta;       /* alpha_ki = m_ki (1+eps), eta_ki (model.md) */
+    double alpha, eta;       /* alpha_ki = m_ki (1+eps), eta_ki (mixture.h) */
     double half_sigma_k, half_sigma_i;
     double spin_k, spin_i; /* sigma/(2 I) = 2/(q m sigma); 0 without rotation */
     int rough;             /* eta > 0: the tangential impulse exists */
@@ -185,7 +185,7 @@ typedef struct gm_dsmc_result {
 } gm_dsmc_result;
 
 /* Expected accepted collisions of one replica with these counts up to
- * t_max: the collision frequencies at the start (model.md: (3/2) nu_ki per
+ * t_max: the collision frequencies at the start ((3/2) nu_ki per
  * particle) times the effective time int_0^t_max sqrt(T(t)/T(0)) dt of a
  * Haff cooling at the energy-weighted cooling rate of the start.  Exact in
  * the mean for an HCS start; an estimate otherwise.  For budgets. */

@@ -1,5 +1,5 @@
 /* The homogeneous cooling state: the temperature ratios at which every
- * cooling rate is equal (model.md, "Homogeneous cooling state").
+ * cooling rate is equal.
  *
  * Unknowns are x = ln T for every translational temperature but species 0's
  * (which fixes the scale) and every rotational temperature of a rotating

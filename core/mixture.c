@@ -1,5 +1,4 @@
-/* The mixture and its derived pair quantities (model.md, "Derived pair
- * quantities"; the paper's eqs. for m_ki, q_ki, eta_ki and g2full). */
+/* The mixture and its derived pair quantities (the paper's eqs. for m_ki, q_ki, eta_ki and g2full). */
 #include "mixture.h"
 
 #include <math.h>

@@ -1,6 +1,6 @@
 /* The mixture: species properties, per-pair restitution, and the derived pair
- * quantities every formula of the model uses (model.md, "Derived pair
- * quantities").
+ * quantities every formula of the model uses (m_ki, q_ki, alpha_ki, eta_ki,
+ * sigma_ki, phi, g2_ki).
  *
  * Life cycle: gm_mixture_alloc, gm_mixture_set_species for every species,
  * gm_mixture_set_restitution (or _set_pair_restitution per pair),

@@ -457,8 +457,7 @@ Reading the tables below:
   path): the temperature ratios during the relaxation differ by up to 6 %,
   and the MSD of the heavier species is up to 10 % below the theory.
 
-These agree with what an independent DSMC found (model.md, "Notes for the
-simulation"): temperatures within about 1 % and MSD a few percent low at
+These agree with what an independent DSMC of the same model found: temperatures within about 1 % and MSD a few percent low at
 eps = 0.9; D about 2.5 % low for eps = beta = 1; at the Fig. 1 mixture
 temperature ratios 3-10 % off, faster cooling and the light species' MSD
 about 25 % lower at t = 1000.

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The granmix model written the way a physicist would: Python, numpy, scipy.
 
-The benchmark's peer (bench/run.sh).  Same equations as model.md / the
+The benchmark's peer (bench/run.sh).  Same equations as the
 paper: the cooling rates of Santos, Kremer & Garzo for rough spheres, the
 HCS as the root of xi_j - xi_1^tr = 0 in the log temperature ratios
 (scipy.optimize.fsolve), the closed-form MSD (eq. R2theo) with numpy, and
@@ -35,7 +35,7 @@ T_IMPORT = time.perf_counter() - T_IMPORT
 
 
 class Mixture:
-    """Species arrays and the derived pair quantities (model.md)."""
+    """Species arrays and the derived pair quantities (m_ki, q_ki, eta_ki, g2_ki)."""
 
     def __init__(self, req):
         sp = req["species"]

@@ -406,7 +406,7 @@ static void test_replica_conservation(void **state)
     }
 }
 
-/* The mean collision frequency between Maxwellians (model.md: a k particle
+/* The mean collision frequency between Maxwellians (kinetic theory: a k particle
  * meets i particles at 2 sqrt(2 pi) n_i sigma_ki^2 g2_ki sqrt(T_k/m_k +
  * T_i/m_i)) in an elastic mixture, which stays Maxwellian. */
 static void test_collision_frequency(void **state)

@@ -1,4 +1,5 @@
-/* The hard cases of model.md and a scan of parameter space: every point
+/* The hard cases (near-smooth, near-elastic, heavy rough tracers, q = 0,
+ * dense packing) and a scan of parameter space: every point
  * gives a checked number or a specific error. */
 #include <setjmp.h>
 #include <stdarg.h>

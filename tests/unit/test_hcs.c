@@ -1,5 +1,6 @@
 /* The HCS solver against the closed-form one-component ratio, the paper's
- * Fig. 1 caption, exact identities, and the hard cases of model.md. */
+ * Fig. 1 caption, exact identities, and the hard cases (near-smooth, near-elastic, heavy
+ * rough tracers). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# The README's examples, run as a new user would (tests/docs/readme_check.py):
+# every "$ command" in its code blocks runs from the repository's root and
+# must print what the README shows under it; the worked example's numbers in
+# the text must be those of the output.  A granmixd on a free loopback port
+# answers the curl examples (localhost:8080 in the README).  Ends with
+# "N passed, M failed".
+set -u
+root=$(cd "$(dirname "$0")/../.." && pwd)
+GM_BIN=${GM_BIN:-$root/bin}
+if [ -x /usr/bin/python3 ]; then PY=/usr/bin/python3; else PY=python3; fi
+tmp=$(mktemp -d)
+srv=
+cleanup() {
+    [ -n "$srv" ] && kill "$srv" 2>/dev/null
+    wait 2>/dev/null
+    rm -rf "$tmp"
+}
+trap cleanup EXIT
+"$GM_BIN/granmixd" --port 0 --access-log off 2>"$tmp/server.log" &
+srv=$!
+port=
+for _ in $(seq 200); do
+    port=$(sed -n 's/^granmixd listening on 127\.0\.0\.1:\([0-9][0-9]*\)$/\1/p' "$tmp/server.log")
+    [ -n "$port" ] && break
+    sleep 0.05
+done
+if [ -z "$port" ]; then
+    echo "not ok - granmixd did not start: $(head -c 300 "$tmp/server.log")"
+    echo "0 passed, 1 failed"
+    exit 1
+fi
+"$PY" "$root/tests/docs/readme_check.py" "$root/README.md" "$root" "$GM_BIN" "$port"
