@@ -33,6 +33,9 @@ typedef struct gm_api_options {
     double simulate_seconds;
     int (*progress)(void *ctx, const struct gm_dsmc_progress *progress);
     void *progress_ctx;
+    /* When set, a simulation that completes adds the collisions it
+     * simulated here (the server's metrics). */
+    unsigned long long *collisions;
 } gm_api_options;
 
 typedef struct gm_api_reply {

@@ -331,6 +331,8 @@ void gm_simulate_handle(const char *body, size_t length, const gm_api_options *o
         gm_sim_problem(status, &err, &p);
         goto fail;
     }
+    if (opts != NULL && opts->collisions != NULL)
+        *opts->collisions += (unsigned long long)res.collisions;
 
     /* The theory exactly as /v1/msd renders it, then the simulation inside
      * its closing brace. */

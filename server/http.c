@@ -26,6 +26,7 @@
 #include "server/guard.h"
 #include "server/headers.h"
 #include "server/log.h"
+#include "server/metrics.h"
 #include "server/request.h"
 #include "server/routes.h"
 #include "server/static.h"
@@ -37,6 +38,7 @@ struct gm_server {
     gm_pool *pool;
     gm_conns *conns;
     gm_guard *guard;        /* the request deadline */
+    gm_metrics *metrics;    /* GET /metrics (server/metrics.h) */
     atomic_size_t inflight; /* requests between their head and completion */
     atomic_size_t mem_used; /* request bodies and replies held, bytes (--max-memory) */
     atomic_int stopping;
@@ -94,21 +96,29 @@ static const char mem_detail[] =
 static void job_run(void *arg)
 {
     gm_request *rq = arg;
+    gm_server *srv = rq->srv; /* rq may be gone when the stream returns */
+    gm_endpoint endpoint = rq->route->endpoint;
+    double t0 = monotonic_seconds();
+    unsigned long long collisions = 0;
     gm_api_options opts;
     memset(&opts, 0, sizeof opts);
     opts.format = rq->format;
     opts.compute_seconds = rq->srv->cfg->compute_seconds;
+    opts.collisions = &collisions;
     if (rq->format == GM_FORMAT_NDJSON) {
         /* A sweep sent point by point as it is computed (server/stream.c);
          * rq is the connection's again once it has started.  Its body is
          * freed there, and the stream's lines are held only until sent. */
         mem_release(rq);
-        if (gm_stream_sweep(rq, &opts))
+        if (gm_stream_sweep(rq, &opts)) {
+            gm_metrics_compute(srv->metrics, endpoint, monotonic_seconds() - t0, collisions);
             return;
+        }
     } else {
         gm_api_handle(rq->route->endpoint, rq->body.data != NULL ? rq->body.data : "", rq->body.len,
                       &opts, &rq->reply);
     }
+    gm_metrics_compute(srv->metrics, endpoint, monotonic_seconds() - t0, collisions);
     gm_body_free(&rq->body);
     /* The body is gone, the reply is held until sent: it counts from now
      * on, even past the limit (it is computed; new requests wait). */
@@ -176,10 +186,27 @@ static int respond_get(gm_request *rq)
         return gm_respond(rq, MHD_HTTP_OK, json, srv->example_body, srv->example_length, 0, NULL);
     case GM_ROUTE_STATIC:
         return gm_static_respond(rq);
+    case GM_ROUTE_METRICS:
     case GM_ROUTE_COMPUTE:
         break;
     }
     return MHD_NO;
+}
+
+/* GET /metrics: the Prometheus text format (server/metrics.h). */
+static int respond_metrics(gm_request *rq)
+{
+    gm_server *srv = rq->srv;
+    size_t length = 0;
+    /* This request is one of those in flight: not counted in its own scrape. */
+    size_t inflight = atomic_load(&srv->inflight);
+    char *text = gm_metrics_render(srv->metrics, inflight > 0 ? inflight - 1 : 0,
+                                   gm_pool_load(srv->pool), &length);
+    if (text == NULL)
+        return gm_respond_problem(rq, MHD_HTTP_SERVICE_UNAVAILABLE, "overloaded",
+                                  "Server overloaded", "Out of memory for the metrics.", retry_after);
+    return gm_respond(rq, MHD_HTTP_OK, "text/plain; version=0.0.4; charset=utf-8", text, length, 1,
+                      NULL);
 }
 
 /* Copies the request id, or makes one up. */
@@ -249,6 +276,8 @@ static int request_head(gm_request *rq, const gm_framing *f)
         MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_ACCEPT);
     if (rq->route->kind == GM_ROUTE_STATIC)
         return gm_static_respond(rq); /* the page, whatever the Accept */
+    if (rq->route->kind == GM_ROUTE_METRICS)
+        return respond_metrics(rq); /* text, whatever the Accept (scrapers vary) */
     int sweep = compute && rq->route->endpoint == GM_ENDPOINT_SWEEP;
     unsigned offered = sweep ? GM_OFFER_CSV | GM_OFFER_NDJSON : compute ? GM_OFFER_CSV : 0;
     gm_accept chosen = gm_headers_negotiate(accept, offered);
@@ -480,6 +509,12 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **con_cls,
     if (rq == NULL)
         return;
     *con_cls = NULL;
+    /* By path: a request refused before its route was looked up (401)
+     * still counts under the route it asked for. */
+    gm_metrics_request(
+        srv->metrics,
+        gm_metrics_route_index(rq->path, rq->route != NULL && rq->route->kind == GM_ROUTE_STATIC),
+        rq->status, monotonic_seconds() - rq->t0);
     gm_access a;
     a.method = rq->method;
     a.path = rq->path;
@@ -605,7 +640,8 @@ gm_server *gm_server_start(const gm_config *cfg, char *err, size_t errlen)
     srv->conns = gm_conns_alloc(hard_total, cfg->max_connections, cfg->per_ip_connections);
     srv->pool = gm_pool_start(cfg->workers, cfg->max_inflight);
     srv->guard = gm_guard_start(hard_total, cfg->request_seconds);
-    if (srv->version_body == NULL || srv->example_body == NULL || srv->conns == NULL ||
+    srv->metrics = gm_metrics_alloc();
+    if (srv->metrics == NULL || srv->version_body == NULL || srv->example_body == NULL || srv->conns == NULL ||
         srv->pool == NULL || srv->guard == NULL) {
         snprintf(err, errlen, "out of memory or threads at start-up");
         gm_server_stop(srv);
@@ -669,6 +705,7 @@ void gm_server_stop(gm_server *srv)
         MHD_stop_daemon(srv->daemon);
     gm_guard_free(srv->guard);
     gm_conns_free(srv->conns);
+    gm_metrics_free(srv->metrics);
     free(srv->version_body);
     free(srv->example_body);
     free(srv);

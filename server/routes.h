@@ -12,6 +12,7 @@ typedef enum {
     GM_ROUTE_VERSION,
     GM_ROUTE_OPENAPI,
     GM_ROUTE_EXAMPLE,
+    GM_ROUTE_METRICS, /* GET /metrics (server/metrics.h) */
     GM_ROUTE_COMPUTE, /* POST, answered by gm_api_handle */
     GM_ROUTE_STATIC   /* GET / and the dashboard's files (server/static.h) */
 } gm_route_kind;
