@@ -18,7 +18,7 @@ import urllib.request
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), '..', '..', 'api'))
 from openapi_examples import close  # noqa: E402
 
-PATHS = ['/healthz', '/v1/version', '/openapi.json', '/v1/example', '/v1/temperatures',
+PATHS = ['/healthz', '/v1/version', '/openapi.json', '/v1/example', '/metrics', '/v1/temperatures',
          '/v1/diffusion', '/v1/msd', '/v1/sweep', '/v1/simulate', '/']
 
 

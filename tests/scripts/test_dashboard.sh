@@ -2,8 +2,9 @@
 # The dashboard in headless Chromium (tests/browser/dashboard.test.mjs): a real
 # granmixd from $GM_BIN, Debian's /usr/bin/chromium driven by playwright-core.
 # Installs what is missing first: chromium with apt-get (as root; `make test`
-# has tried already), playwright-core with `npm ci` from the committed
-# package-lock.json (offline once installed).  Skipped, with a message that
+# has tried already), playwright-core with `npm ci --offline` from the
+# registry's tarball committed in tests/browser/vendor/ (the lock file holds
+# its integrity hash, the registry's own): no network is needed.  Skipped, with a message that
 # says why, only when Chromium cannot be installed.  The node test runner
 # prints the summary.
 set -u
@@ -33,7 +34,7 @@ locked() {
 }
 if ! locked; then
     echo "# npm ci in tests/browser"
-    if ! (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error >/dev/null); then
+    if ! (cd "$dir" && npm ci --offline --no-audit --no-fund --loglevel=error >/dev/null); then
         echo "not ok - npm ci in tests/browser failed"
         exit 1
     fi
