@@ -190,5 +190,8 @@ int gm_stream_respond(gm_request *rq)
                                   "Out of memory", "The server ran out of memory for this sweep.",
                                   NULL);
     }
-    return gm_respond_response(rq, MHD_HTTP_OK, st->content_type, resp, 0, NULL);
+    /* A proxy that buffers responses (nginx does by default) would hold
+     * the points back until the sweep ends: ask it not to. */
+    static const gm_header unbuffered[] = {{"X-Accel-Buffering", "no"}, {NULL, NULL}};
+    return gm_respond_response(rq, MHD_HTTP_OK, st->content_type, resp, 0, unbuffered);
 }
