@@ -56,7 +56,7 @@ UNIT_BIN := $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 
 BINDIR   := $(if $(filter 1,$(SAN)),bin-san,bin)
 
-.PHONY: all test unit scripts deps run clean lint format install openapi
+.PHONY: all test unit scripts deps deps-build run clean lint format install openapi
 all: deps-check $(BINDIR)/granmix $(BINDIR)/granmixd
 
 $(BUILD)/%.o: %.c
@@ -117,6 +117,9 @@ deps:
 	    -o DPkg::Lock::Timeout=600 --no-install-recommends $$missing; st=$$?; \
 	  [ -z "$$own" ] || rm -f $$rc; exit $$st; \
 	else echo "missing packages; run: sudo apt-get install$$missing"; exit 1; fi
+# Only what building needs (the container's build stage): no test tools.
+deps-build:
+	@$(MAKE) --no-print-directory deps DEB_ALL="$(DEB_BUILD)"
 deps-check:
 	@pkg-config --exists $(PKGS) || { echo "build dependencies missing: run 'make deps'"; exit 1; }
 
