@@ -151,7 +151,7 @@ clean:
 # the test installs itself with npm ci.
 DEB_WEB   := chromium
 DEB_FIG   := gnuplot-nox
-WEB_FILES := web/index.html $(sort $(wildcard web/*.js web/*.css web/vendor/*.js web/vendor/*.css \
+WEB_FILES := web/index.html $(sort $(wildcard web/*.js web/*.css web/*.svg web/vendor/*.js web/vendor/*.css \
              web/vendor/*.txt))
 
 $(BUILD)/tools/embed: web/embed.c

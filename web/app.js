@@ -197,7 +197,41 @@
     return placed;
   }
 
+  /* Every mark of an earlier problem, in both panels: a new run starts
+   * clean, and what it finds is shown afresh. */
+  function resetProblems() {
+    clearErrors($('mixture'));
+    clearErrors($('sweep'));
+    $('problem').hidden = true;
+    $('sweep-problem').hidden = true;
+  }
+
+  /* An edited field is no longer the one the problem named: its mark goes,
+   * and the problem boxes with the last mark. */
+  function onEdit(ev) {
+    const field = ev.target;
+    if (!field.classList || !field.classList.contains('invalid')) return;
+    field.classList.remove('invalid');
+    field.removeAttribute('title');
+    const slot = field.tagName === 'TR' ? null : field.parentElement.querySelector('.field-error');
+    if (slot) slot.textContent = '';
+    if (!document.querySelector('.invalid')) {
+      $('problem').hidden = true;
+      $('sweep-problem').hidden = true;
+    }
+  }
+
   /* ---- results ---------------------------------------------------------- */
+
+  /* No results: what is on screen must be the answer to what the form says. */
+  function clearResults() {
+    $('results-body').replaceChildren();
+    $('summary').textContent = '';
+    $('warnings').replaceChildren();
+    if (state.msdPlot) state.msdPlot.destroy();
+    state.msdPlot = null;
+    $('msd-plot').replaceChildren();
+  }
 
   function fmt(x) {
     if (x === null || x === undefined) return '—';
@@ -256,6 +290,14 @@
   }
   const ticks = (u, splits) => splits.map((v) => (v === null ? '' : tick(v)));
 
+  /* The charts follow the window's width (a narrow window must not scroll
+   * sideways because of them). */
+  function fitPlots() {
+    for (const [p, id] of [[state.msdPlot, 'msd-plot'], [state.sweepPlot, 'sweep-plot']]) {
+      if (p) p.setSize({ width: plotWidth($(id)), height: p.height });
+    }
+  }
+
   function plotWidth(el) {
     return Math.max(320, Math.min(el.clientWidth || 800, 1100));
   }
@@ -308,8 +350,7 @@
 
   async function compute() {
     const main = $('mixture');
-    clearErrors(main);
-    $('problem').hidden = true;
+    resetProblems();
     const req = buildRequest();
     setCurl(curlFor('/v1/msd', req));
     setStatus($('status'), 'computing…', 'busy');
@@ -322,11 +363,13 @@
         body: JSON.stringify(req),
       });
     } catch (e) {
+      clearResults();
       setStatus($('status'), 'the server cannot be reached: ' + e.message, 'error');
       return;
     }
     const doc = await res.json();
     if (!res.ok) {
+      clearResults();
       const placed = showProblem(doc, main, $('problem'));
       setStatus($('status'), doc.title + (placed ? ' (see the marked fields)' : ''), 'error');
       return;
@@ -356,14 +399,43 @@
     return v === undefined ? null : v;
   }
 
+  function clearSweep() {
+    if (state.sweepPlot) state.sweepPlot.destroy();
+    state.sweepPlot = null;
+    $('sweep-plot').replaceChildren();
+  }
+
+  /* What a swept parameter is called: its symbol, not its pointer. */
+  function axisName(path) {
+    const names = { '/restitution/normal': 'ε (normal restitution)',
+      '/restitution/tangential': 'β (tangential restitution)', '/times/to': 't' };
+    if (names[path]) return names[path];
+    const m = /^\/species\/(\d+)\/(mass|diameter|density|inertia|T_tr|T_rot)$/.exec(path);
+    if (!m) return path;
+    const sym = { mass: 'm', diameter: 'σ', density: 'n', inertia: 'q', T_tr: 'T_tr(0)',
+      T_rot: 'T_rot(0)' }[m[2]];
+    const row = $('species-body').rows[Number(m[1])];
+    const name = row ? row.querySelector('input').value : '';
+    return sym + ' of species ' + (Number(m[1]) + 1) + (name ? ' (' + name + ')' : '');
+  }
+
+  function quantityName(quantity) {
+    return { D: 'D (diffusion coefficient)', tau_v: 'τ_v (velocity correlation time)',
+      T_tr: 'T_tr', T_rot: 'T_rot', msd: '⟨R²⟩ at t = ' + $('t-to').value }[quantity] || quantity;
+  }
+
   function plotSweep(axis, names, ys, quantity, logX) {
     const el = $('sweep-plot');
     const flat = ys.flat().filter((v) => v !== null);
     const positive = flat.length > 0 && flat.every((v) => v > 0);
-    const logY = positive && Math.max(...flat) / Math.min(...flat) > 100;
+    /* log when the values are positive and span a decade or more */
+    const logY = positive && Math.max(...flat) / Math.min(...flat) >= 10;
+    el.dataset.logY = logY ? 'yes' : 'no';
+    el.setAttribute('aria-label', 'chart: ' + quantityName(quantity) + ' against ' +
+      axisName(axis.path) + (logY ? ', logarithmic scale' : ''));
     const order = axis.values.map((v, i) => i).sort((a, b) => axis.values[a] - axis.values[b]);
     const data = [order.map((i) => axis.values[i])];
-    const series = [{ label: axis.path }];
+    const series = [{ label: axisName(axis.path) }];
     names.forEach((name, k) => {
       data.push(order.map((i) => ys[k][i]));
       series.push({ label: name, stroke: COLORS[k % COLORS.length], width: 2,
@@ -376,7 +448,8 @@
         x: logX ? { time: false, distr: 3, log: 10 } : { time: false },
         y: logY ? { distr: 3, log: 10 } : {},
       },
-      axes: [{ label: axis.path, values: ticks }, { label: quantity, size: 70, values: ticks }],
+      axes: [{ label: axisName(axis.path), values: ticks },
+        { label: quantityName(quantity), size: 70, values: ticks }],
       series,
     };
     if (state.sweepPlot) state.sweepPlot.destroy();
@@ -387,9 +460,7 @@
   /* Runs the sweep with NDJSON streaming: the chart grows point by point. */
   async function runSweep() {
     const panel = $('sweep');
-    clearErrors(panel);
-    clearErrors($('mixture'));
-    $('sweep-problem').hidden = true;
+    resetProblems();
     const sweep = buildSweep();
     const quantity = $('sw-quantity').value;
     setCurl(curlFor('/v1/sweep', sweep, 'application/x-ndjson'));
@@ -408,6 +479,7 @@
     }
     if (!res.ok) {
       const doc = await res.json();
+      clearSweep();
       showProblem(doc, panel, $('sweep-problem'));
       setStatus(status, doc.title, 'error');
       return;
@@ -501,6 +573,9 @@
     $('compute').addEventListener('click', compute);
     $('run-sweep').addEventListener('click', runSweep);
     $('copy-curl').addEventListener('click', copyCurl);
+    document.addEventListener('input', onEdit);
+    window.addEventListener('resize', fitPlots);
+    document.addEventListener('change', onEdit);
     $('sw-path').value = '/restitution/tangential';
     $('sw-from').value = '0.9';
     $('sw-to').value = '-0.99';

@@ -174,6 +174,87 @@ test('a one-axis sweep streams into its chart', async () => {
   await page.waitForSelector('#sweep-status[data-state="done"]');
 });
 
+test('an error clears the stale results; fixing the field clears the marks and the box', async () => {
+  await page.fill('#eps', '0.5');
+  await page.click('#compute');
+  await page.waitForSelector('#status[data-state="done"]');
+  assert.ok((await page.locator('#results-body tr').count()) > 0);
+  const mass = page.locator('input[data-pointer="/species/1/mass"]');
+  await mass.fill('-5');
+  await page.click('#compute');
+  await page.waitForSelector('#status[data-state="error"]');
+  assert.equal(await page.locator('#results-body tr').count(), 0, 'results of another request stay');
+  assert.equal(await page.locator('#msd-plot canvas').count(), 0, 'a chart of another request stays');
+  assert.equal(await page.locator('#summary').textContent(), '');
+  assert.equal(await page.isVisible('#problem'), true);
+  await mass.fill('100');
+  assert.equal(await mass.evaluate((el) => el.classList.contains('invalid')), false);
+  assert.equal(await page.isVisible('#problem'), false, 'the error box stays after the fix');
+  await page.click('#compute');
+  await page.waitForSelector('#status[data-state="done"]');
+  assert.equal(await page.isVisible('#problem'), false);
+  assert.ok((await page.locator('#results-body tr').count()) > 0);
+});
+
+test('the sweep chart names its axes by symbol and goes log over decades', async () => {
+  await page.fill('#sw-path', '/restitution/tangential');
+  await page.fill('#sw-from', '0.9');
+  await page.fill('#sw-to', '-0.99');
+  await page.fill('#sw-points', '12');
+  await page.selectOption('#sw-spacing', 'linear');
+  await page.selectOption('#sw-quantity', 'T_rot');
+  await page.click('#run-sweep');
+  await page.waitForSelector('#sweep-status[data-state="done"]');
+  // uPlot draws the axis labels on its canvas; the chart's aria-label says them
+  const label = await page.getAttribute('#sweep-plot', 'aria-label');
+  assert.match(label, /^chart: T_rot against β \(tangential restitution\), logarithmic scale$/);
+  const legend = await page.$$eval('#sweep-plot .u-legend .u-label', (ls) => ls.map((l) => l.textContent));
+  assert.equal(legend[0], 'β (tangential restitution)', 'legend: ' + legend);
+  // T_rot/T_tr grows like (1+β)^-2 towards β = -1: several decades, log axis
+  assert.equal(await page.getAttribute('#sweep-plot', 'data-log-y'), 'yes');
+  await page.fill('#sw-path', '/restitution/normal');
+  await page.fill('#sw-from', '0.4');
+  await page.fill('#sw-to', '0.6');
+  await page.fill('#sw-points', '5');
+  await page.selectOption('#sw-quantity', 'tau_v');
+  await page.click('#run-sweep');
+  await page.waitForSelector('#sweep-status[data-state="done"]');
+  assert.match(await page.getAttribute('#sweep-plot', 'aria-label'), /against ε \(normal restitution\)$/);
+  // τ_v of the three species stays within a decade: linear
+  assert.equal(await page.getAttribute('#sweep-plot', 'data-log-y'), 'no');
+});
+
+test('at 700 px no table widens the page', async () => {
+  await page.setViewportSize({ width: 700, height: 900 });
+  await page.waitForTimeout(200);
+  const widths = await page.evaluate(() => ({
+    page: document.documentElement.scrollWidth,
+    wraps: [...document.querySelectorAll('.table-wrap')].map((w) => w.getBoundingClientRect().right),
+    // (uPlot's legends are tables too, inside the charts, which fit the width)
+    tables: [...document.querySelectorAll('table')].filter((t) => !t.closest('.plot')).length,
+    wrapped: document.querySelectorAll('.table-wrap table').length,
+  }));
+  await page.setViewportSize({ width: 1280, height: 900 });
+  assert.ok(widths.page <= 700, 'the page is ' + widths.page + ' px wide');
+  assert.ok(widths.wraps.every((r) => r <= 700), 'a table reaches ' + widths.wraps);
+  assert.equal(widths.wrapped, widths.tables);
+});
+
+test('a favicon, and no request of the page gets a 404', async () => {
+  const missing = [];
+  const onResponse = (r) => { if (r.status() === 404) missing.push(r.url()); };
+  page.on('response', onResponse);
+  await page.goto(base + '/');
+  await page.waitForSelector('#status[data-state="done"]');
+  await page.waitForTimeout(300);
+  page.off('response', onResponse);
+  assert.deepEqual(missing, []);
+  const href = await page.getAttribute('link[rel="icon"]', 'href');
+  const res = await fetch(base + href);
+  assert.equal(res.status, 200);
+  assert.equal(res.headers.get('content-type'), 'image/svg+xml');
+});
+
 test('no console errors, CSP violations or page errors; screenshot saved', async () => {
   await page.evaluate(() => window.scrollTo(0, 0));
   mkdirSync(path.dirname(shot), { recursive: true });

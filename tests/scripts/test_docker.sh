@@ -201,6 +201,8 @@ check "compose builds docker/Dockerfile from the root and publishes 8080" \
     eval 'grep -qE "^ *dockerfile: *docker/Dockerfile *$" "$compose" && grep -qE "^ *context: *\.\. *$" "$compose" && grep -q ":8080\"" "$compose"'
 check ".dockerignore keeps .git and build output out of the context" \
     eval 'for p in .git bin build build-san build-fuzz tests/browser/node_modules; do grep -qx "$p" "$root/.dockerignore" || exit 1; done'
+# Images no tag or build cache refers to any more (older bases, older builds).
+"${B[@]}" rmi --prune >/dev/null 2>&1
 echo "# container test: $(( $(date +%s) - t_start )) s"
 echo "$pass passed, $fail failed"
 [ "$fail" = 0 ]
