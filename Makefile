@@ -189,6 +189,13 @@ $(BUILD)/bench/bench: bench/bench.c $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
 bench: all $(BUILD)/bench/bench
 	@$(MAKE) --no-print-directory deps DEB_ALL="$(DEB_BENCH)"
 	bash bench/run.sh $(BUILD)/bench/bench $(BINDIR)
+# make bench-metrics: what the /metrics counters cost a request (bench/metrics_bench.c).
+.PHONY: bench-metrics
+$(BUILD)/bench/metrics_bench: bench/metrics_bench.c $(BUILD)/server/metrics.o $(BUILD)/libgmapi.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $^ -o $@ $(LDLIBS)
+bench-metrics: $(BUILD)/bench/metrics_bench
+	$(BUILD)/bench/metrics_bench
 # ---- end of benchmarks ----------------------------------------------------------
 
 # ---- simulation (core/dsmc.c, issue 6) -----------------------------------------
