@@ -204,7 +204,8 @@ static int respond_metrics(gm_request *rq)
                                    gm_pool_load(srv->pool), &length);
     if (text == NULL)
         return gm_respond_problem(rq, MHD_HTTP_SERVICE_UNAVAILABLE, "overloaded",
-                                  "Server overloaded", "Out of memory for the metrics.", retry_after);
+                                  "Server overloaded", "Out of memory for the metrics.",
+                                  retry_after);
     return gm_respond(rq, MHD_HTTP_OK, "text/plain; version=0.0.4; charset=utf-8", text, length, 1,
                       NULL);
 }
@@ -641,8 +642,8 @@ gm_server *gm_server_start(const gm_config *cfg, char *err, size_t errlen)
     srv->pool = gm_pool_start(cfg->workers, cfg->max_inflight);
     srv->guard = gm_guard_start(hard_total, cfg->request_seconds);
     srv->metrics = gm_metrics_alloc();
-    if (srv->metrics == NULL || srv->version_body == NULL || srv->example_body == NULL || srv->conns == NULL ||
-        srv->pool == NULL || srv->guard == NULL) {
+    if (srv->metrics == NULL || srv->version_body == NULL || srv->example_body == NULL ||
+        srv->conns == NULL || srv->pool == NULL || srv->guard == NULL) {
         snprintf(err, errlen, "out of memory or threads at start-up");
         gm_server_stop(srv);
         return NULL;

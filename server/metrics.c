@@ -17,9 +17,8 @@
 /* The route labels; keep in step with server/routes.c (a path not listed
  * here is counted as "other"). */
 static const char *const route_names[] = {
-    "/healthz",    "/v1/version",      "/openapi.json",  "/v1/example",
-    "/metrics",    "/v1/temperatures", "/v1/diffusion",  "/v1/msd",
-    "/v1/sweep",   "/v1/simulate",     "static",         "other",
+    "/healthz",      "/v1/version", "/openapi.json", "/v1/example",  "/metrics", "/v1/temperatures",
+    "/v1/diffusion", "/v1/msd",     "/v1/sweep",     "/v1/simulate", "static",   "other",
 };
 #define N_ROUTES (sizeof route_names / sizeof route_names[0])
 #define ROUTE_STATIC ((int)N_ROUTES - 2)
@@ -31,9 +30,8 @@ static const char *const route_names[] = {
 
 /* Upper bounds of the latency buckets, seconds: a cheap GET is tens of
  * microseconds, a large computation seconds. */
-static const double bucket_le[] = {0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005, 0.01,
-                                   0.025,  0.05,    0.1,    0.25,  0.5,    1,     2.5,
-                                   5,      10,      30};
+static const double bucket_le[] = {0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05,
+                                   0.1,    0.25,    0.5,    1,     2.5,    5,     10,   30};
 #define N_BUCKETS (sizeof bucket_le / sizeof bucket_le[0] + 1) /* + Inf */
 
 #define N_ENDPOINTS 5 /* gm_endpoint */
