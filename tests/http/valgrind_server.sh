@@ -33,6 +33,7 @@ c() { codes="$codes $(curl -s -m 60 -o /dev/null -w '%{http_code}' "$@")"; }
 c "$U/healthz"
 c "$U/v1/version"
 c "$U/openapi.json"
+c "$U/metrics"
 c "$U/"
 curl -s -m 10 "$U/v1/example" >"$tmp/example.json"
 for ep in temperatures diffusion msd; do
