@@ -1,4 +1,5 @@
-/* The mixture and its derived pair quantities (the paper's eqs. for m_ki, q_ki, eta_ki and g2full). */
+/* The mixture and its derived pair quantities (the paper's eqs. for m_ki,
+ * q_ki, eta_ki and g2full). */
 #include "mixture.h"
 
 #include <math.h>
