@@ -227,7 +227,9 @@ int gm_mixture_conserves_energy(const gm_mixture *mix)
     for (size_t p = 0; p < mix->n * mix->n; p++) {
         if (mix->eps[p] != 1.0)
             return 0;
-        if (mix->beta[p] != 1.0 && mix->beta[p] != -1.0)
+        /* eta = 0 (q_ki = 0: a partner without moment of inertia) means no
+         * tangential impulse, so no tangential loss whatever beta is */
+        if (mix->beta[p] != 1.0 && mix->beta[p] != -1.0 && !(mix->prepared && mix->eta[p] == 0.0))
             return 0;
     }
     return 1;

@@ -45,7 +45,8 @@ void gm_cooling_jacobian(const gm_mixture *mix, const double *T_tr, const double
                          double *jac);
 
 /* 1 when no collision of the mixture dissipates energy: every pair has
- * eps = 1 and beta = +-1.  The HCS then is equilibrium and xi = 0 exactly. */
+ * eps = 1 and either beta = +-1 or (prepared mixture) eta = 0, i.e. a partner
+ * without moment of inertia.  The HCS then is equilibrium and xi = 0. */
 int gm_mixture_conserves_energy(const gm_mixture *mix);
 
 #endif

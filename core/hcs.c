@@ -636,9 +636,40 @@ done:
     return status;
 }
 
+static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess_T_tr,
+                          const double *guess_T_rot, double deadline, double *T_tr,
+                          double *T_rot, gm_hcs_result *res, gm_error *err);
+
+/* The rates are homogeneous of degree 1/2 in the temperatures, so a scale
+ * T1 = 4^k T1' is solved at T1' and scaled back exactly (powers of two):
+ * temperatures of 1e-300 or 1e300 then cost no precision and cannot under-
+ * or overflow in the rates' intermediate products.  Scales within 2^+-100
+ * are solved as given (bit for bit as before). */
 int gm_hcs_solve(gm_hcs_workspace *w, double T1_tr, const double *guess_T_tr,
                  const double *guess_T_rot, double deadline, double *T_tr, double *T_rot,
                  gm_hcs_result *res, gm_error *err)
+{
+    int k = 0;
+    if (isfinite(T1_tr) && T1_tr > 0 && fabs(log2(T1_tr)) > 100)
+        k = (int)lround(0.5 * log2(T1_tr));
+    int status = solve_at_scale(w, ldexp(T1_tr, -2 * k), guess_T_tr, guess_T_rot, deadline,
+                                T_tr, T_rot, res, err);
+    if (status != GM_OK || k == 0)
+        return status;
+    for (size_t j = 0; j < w->n; j++) {
+        T_tr[j] = ldexp(T_tr[j], 2 * k);
+        T_rot[j] = ldexp(T_rot[j], 2 * k);
+    }
+    if (res) {
+        res->cooling_rate = ldexp(res->cooling_rate, k);
+        res->relaxation_rate = ldexp(res->relaxation_rate, k);
+    }
+    return GM_OK;
+}
+
+static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess_T_tr,
+                          const double *guess_T_rot, double deadline, double *T_tr,
+                          double *T_rot, gm_hcs_result *res, gm_error *err)
 {
     int status = gm_hcs_init(w, T1_tr, guess_T_tr, guess_T_rot, err);
     if (status != GM_OK)

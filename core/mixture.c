@@ -171,6 +171,12 @@ static int derive(gm_mixture *mix, const double *g2_given, gm_error *err)
     /* phi >= 1 is more volume than space (hard spheres jam at 0.64 and
      * cannot exceed 0.74); the PY contact value diverges there too.  The
      * dilute model does not use phi but the mixture is still impossible. */
+    if (phi >= 1.0 && g2_given == NULL && mix->pair_correlation == GM_G2_DILUTE)
+        return gm_fail(err, GM_EDOMAIN, -1, "density",
+                       "packing fraction phi = (pi/6) sum n_j sigma_j^3 = %.6g >= 1 is not a "
+                       "valid packing: the particles would fill more than all of space (hard "
+                       "spheres cannot exceed 0.74); reduce the densities or diameters",
+                       phi);
     if (phi >= 1.0 && g2_given == NULL)
         return gm_fail(err, GM_EDOMAIN, -1, "density",
                        "packing fraction phi = (pi/6) sum n_j sigma_j^3 = %.6g >= 1: more "

@@ -31,10 +31,29 @@ double gm_reduced_time_hcs(double t, double tau0)
     return tau0 * gm_log1p_ratio(t, tau0);
 }
 
+/* f(x) / x^2 for 0 <= x < 1: the series of gm_msd_kernel without its x^2. */
+static double kernel_over_square(double x)
+{
+    double h = 0.0;
+    for (int n = 21; n >= 3; n--)
+        h = (1.0 - x * h) / n;
+    return 0.5 * (1.0 - x * h);
+}
+
 double gm_msd_hcs(double t, double D0, double tau_v0, double tau0)
 {
     double s = gm_reduced_time_hcs(t, tau0);
-    return 6.0 * D0 * tau_v0 * gm_msd_kernel(s / tau_v0);
+    double x = s / tau_v0;
+    double r = 6.0 * D0 * tau_v0 * gm_msd_kernel(x);
+    if (isfinite(D0 * tau_v0) && x > 1e-140)
+        return r;
+    /* D0 tau_v0 = T tau_v^2 / m past the double range, or f(x) ~ x^2/2
+     * under it (units that make tau_v 1e200 times the time asked for):
+     * the same value written 6 (D0 / tau_v0) s^2 f(x)/x^2 (x < 1), the
+     * ballistic 3 T t^2 / m at short times, or 6 D0 s f(x)/x. */
+    if (x < 1.0)
+        return 6.0 * (D0 / tau_v0) * s * s * kernel_over_square(x);
+    return 6.0 * D0 * s * (gm_msd_kernel(x) / x);
 }
 
 double gm_haff_factor(double t, double tau0)

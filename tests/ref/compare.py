@@ -8,6 +8,9 @@
                                 failure, a summary of the worst relative error
                                 per field category and "N passed, M failed";
                                 exit status 1 if any case failed
+    compare.py scan REFS DIR    the same files; a case passes when it is
+                                answered and meta.error_estimate is >= the
+                                largest relative error of its numbers
 
 A number passes when |got - expected| <= rtol*|expected| + atol (rtol and
 atol per field name, from the case; atol defaults to 0).  An expected null
@@ -199,12 +202,106 @@ def check(refs, outdir):
     return 1 if failed or not cases else 0
 
 
+def scan_errors(case, got):
+    """Largest relative error of every number of the expected response in
+    got, or a string saying what is missing.  An expected 0 (cooling rates
+    without cooling) counts relative to the largest tau_v^-1."""
+    exp = case["expected"]
+    rate = max(1.0 / s["tau_v"] for s in exp["species"])
+    worst = [0.0, ""]
+
+    def walk(e, g, path):
+        if isinstance(e, dict):
+            if not isinstance(g, dict):
+                return "%s: expected an object, got %s" % (path, fmt(g)[:40])
+            for key, ev in e.items():
+                if key not in g:
+                    return "%s.%s missing" % (path, key)
+                bad = walk(ev, g[key], "%s.%s" % (path, key) if path else key)
+                if bad:
+                    return bad
+            return None
+        if isinstance(e, list):
+            if not isinstance(g, list) or len(g) != len(e):
+                return "%s: length differs" % path
+            for i in range(len(e)):
+                bad = walk(e[i], g[i], "%s[%d]" % (path, i))
+                if bad:
+                    return bad
+            return None
+        if e is None:
+            return None if g is None else "%s: expected null, got %s" % (path, fmt(g))
+        if isinstance(g, bool) or not isinstance(g, (int, float)) or not math.isfinite(g):
+            return "%s: expected %s, got %s" % (path, fmt(e), fmt(g)[:40])
+        rel = abs(g - e) / abs(e) if e != 0 else abs(g) / (rate if "cooling" in path else 1.0)
+        if rel > worst[0]:
+            worst[0], worst[1] = rel, path
+        return None
+
+    bad = walk(exp, got, "")
+    return bad if bad else (worst[0], worst[1])
+
+
+def scan(refs, outdir):
+    """Every case answered, and meta.error_estimate >= its true error."""
+    cases = load_refs(refs)
+    passed = failed = 0
+    by_cat = {}
+    for j, case in enumerate(cases):
+        cid = case_id(j)
+        cat = case["name"].rsplit("_", 1)[0]
+        problem = None
+        try:
+            with open(os.path.join(outdir, cid + ".rc")) as f:
+                rc = int(f.read().strip() or "-1")
+            with open(os.path.join(outdir, cid + ".out.json")) as f:
+                text = f.read()
+        except (OSError, ValueError):
+            rc, text = None, ""
+        if rc != 0:
+            problem = "not answered (exit %s): %s" % (rc, " ".join(text.split())[:240])
+        else:
+            got = json.loads(text, parse_constant=_reject_constant)
+            est = got.get("meta", {}).get("error_estimate")
+            res = scan_errors(case, got)
+            if isinstance(res, str):
+                problem = res
+            elif not isinstance(est, (int, float)) or isinstance(est, bool) or not est > 0:
+                problem = "meta.error_estimate missing or not > 0"
+            else:
+                ratio = res[0] / est
+                w = by_cat.get(cat)
+                if w is None or ratio > w[0]:
+                    by_cat[cat] = (ratio, case["name"], res[0], est, res[1])
+                if ratio > 1:
+                    problem = "true error %.3e (%s) exceeds meta.error_estimate %.3e" % (
+                        res[0], res[1], est)
+        if problem:
+            failed += 1
+            print("FAIL case=%s %s" % (case["name"], problem))
+        else:
+            passed += 1
+    print("worst true error / error_estimate per category:")
+    overall = None
+    for cat in sorted(by_cat):
+        r = by_cat[cat]
+        print("  %-16s %.3g  (%s: true %.2e at %s, estimate %.2e)" % (cat, r[0], r[1], r[2],
+                                                                      r[4], r[3]))
+        overall = r if overall is None or r[0] > overall[0] else overall
+    if overall:
+        print("worst ratio over the scan: %.3g (%s)" % (overall[0], overall[1]))
+    print("%d passed, %d failed" % (passed, failed))
+    return 1 if failed or not cases else 0
+
+
 def main(argv):
-    if len(argv) != 4 or argv[1] not in ("split", "check"):
+    if len(argv) != 4 or argv[1] not in ("split", "check", "scan"):
         sys.stderr.write(__doc__)
         return 2
     if argv[1] == "split":
         return split(argv[2], argv[3])
+    if argv[1] == "scan":
+        return scan(argv[2], argv[3])
     return check(argv[2], argv[3])
 
 

@@ -175,8 +175,10 @@ class Mixture:
         return Ttr[k] * self.tauv(k, Ttr, Trot) / self.m[k]
 
     def no_cooling(self):
-        """eps = 1 and beta = +-1: energy is conserved, the HCS does not cool."""
-        return self.eps == 1 and (self.beta == 1 or self.beta == -1)
+        """eps = 1 and beta = +-1, or eps = 1 and no species rotates (every
+        q_ki = 0, so no tangential impulse): energy is conserved, the HCS does
+        not cool."""
+        return self.eps == 1 and (self.beta == 1 or self.beta == -1 or not any(self.rot))
 
     # ---- state vector helpers: z = [ln T_k^tr (all k), ln T_k^rot (rotating k)]
     def unpack(self, z):
@@ -234,10 +236,85 @@ def _ratio_ode_start(mix, T1):
     return [mpf(lnT1)] + [mpf(float(v)) for v in z]
 
 
-class HCS:
-    """The homogeneous cooling state of a mixture, T_1^tr fixed."""
+def hcs_ptc(mix, T1, dps, max_iter=4000):
+    """The HCS by pseudo-transient continuation at `dps` digits, for the hard
+    cases (near-smooth, near-elastic, tiny moments of inertia, heavy tracers,
+    extreme scales) where a float64 start is not good enough.
 
-    def __init__(self, mix, T1=None, dps=DPS):
+    Unknowns x = ln(T_j/T_1^tr) for every T but T_1^tr.  Each iteration is an
+    implicit Euler step of the ratio ODE dx/dt = -(xi_j - xi_1^tr)/S (S: the
+    sum of the tau_v^-1, a rate scale), x+ = x - (I/dt + J)^-1 F(x), with J by
+    central differences at doubled precision.  dt grows as |F| falls, so the
+    iteration turns into Newton's method near the solution; mpmath.findroot
+    polishes at the end.  Temperatures are evaluated as T_1^tr exp(x), so
+    every T_1^tr gives the same ratios (the rates are homogeneous)."""
+    N = mix.N
+    dim = N + len(mix.rot_index)
+    with mp.workdps(dps):
+        lnT1 = mp.log(mpf(T1))
+
+        def F(x):
+            Ttr, Trot = mix.unpack([lnT1] + list(x))
+            r = mix.rates(Ttr, Trot)
+            s = mp.fsum(1 / mix.tauv(k, Ttr, Trot) for k in range(N))
+            return [(r[j] - r[0]) / s for j in range(1, dim)]
+
+        def jac(x):
+            with mp.workdps(2 * mp.dps):
+                h = mpf(10) ** (-(mp.dps // 3))
+                cols = []
+                for j in range(len(x)):
+                    xp = [mpf(v) for v in x]
+                    xm = [mpf(v) for v in x]
+                    xp[j] += h
+                    xm[j] -= h
+                    fp, fm = F(xp), F(xm)
+                    cols.append([(a - b) / (2 * h) for a, b in zip(fp, fm)])
+            return mp.matrix([[cols[j][i] for j in range(len(x))] for i in range(len(x))])
+
+        x = [mpf(0)] * (dim - 1)
+        f = F(x)
+        norm = max(abs(v) for v in f)
+        dt = mpf("0.5")
+        tol = mpf(10) ** (-(dps - 8))
+        it = 0
+        while norm > tol:
+            it += 1
+            if it > max_iter:
+                raise RuntimeError("PTC did not converge (|F| = %s)" % mp.nstr(norm, 3))
+            A = jac(x)
+            for j in range(dim - 1):
+                A[j, j] += 1 / dt
+            d = mp.lu_solve(A, mp.matrix([-v for v in f]))
+            big = max(abs(d[j]) for j in range(dim - 1))
+            if big > 3:  # keep a step inside the region the linearisation describes
+                d = d * (3 / big)
+            xn = [x[j] + d[j] for j in range(dim - 1)]
+            fn = F(xn)
+            nn = max(abs(v) for v in fn)
+            if nn > 10 * norm and norm > tol:
+                dt /= 4
+                continue
+            grow = norm / nn if nn > 0 else mpf(10)
+            dt *= min(max(grow, mpf("1.5")), mpf(10))
+            x, f, norm = xn, fn, nn
+            if dt > mpf(10) ** 60:
+                dt = mpf(10) ** 60
+        with mp.workdps(dps + 10):
+            xs = mp.findroot(lambda *v: F(list(v)), x, J=lambda *v: jac(list(v)),
+                             tol=mpf(10) ** (-2 * (dps - 5)), maxsteps=50)
+            xs = list(xs) if hasattr(xs, "rows") else ([xs] if dim == 2 else list(xs))
+            res = max(abs(v) for v in F(xs))
+        Ttr, Trot = mix.unpack([lnT1] + [mpf(v) for v in xs])
+        return Ttr, Trot, res, it
+
+
+class HCS:
+    """The homogeneous cooling state of a mixture, T_1^tr fixed.  solver:
+    "ode" (float64 ratio ODE start, then Newton) or "ptc" (hcs_ptc)."""
+
+    def __init__(self, mix, T1=None, dps=DPS, solver="ode"):
+        self.solver = solver
         self.mix = mix
         N = mix.N
         with mp.workdps(dps):
@@ -275,6 +352,11 @@ class HCS:
         if dim == 1:  # one smooth species: nothing to solve
             Ttr, Trot = mix.unpack([lnT1])
             self.residual = mpf(0)
+            return Ttr, Trot
+        if self.solver == "ptc":
+            Ttr, Trot, self.residual, self.iterations = hcs_ptc(mix, T1, dps)
+            if self.residual > mpf(10) ** (-(dps - 2)):
+                raise RuntimeError("HCS residual too large: %s" % mp.nstr(self.residual, 5))
             return Ttr, Trot
         with mp.workdps(17):
             z0 = _ratio_ode_start(mix, T1)
@@ -341,6 +423,10 @@ class HCS:
         t = mpf(t)
         if t == 0:
             return mpf(0)
+        # the two terms cancel to O((t/tau_v)^2): add the digits that costs
+        small = t / min(self.tauv[k], self.tau0 if self.tau0 is not None else self.tauv[k])
+        if small < 1:
+            extra_dps += 2 * int(-mp.log10(small)) + 5
         with mp.workdps(mp.dps + extra_dps):
             D, tv = self.D[k], self.tauv[k]
             if self.tau0 is None:
