@@ -11,6 +11,7 @@
 #include <gsl/gsl_permutation.h>
 
 #include "cooling.h"
+#include "cooling_quad.h"
 #include "limits.h"
 #include "scene.h" /* gm_clock_seconds */
 
@@ -42,6 +43,16 @@ struct gm_hcs_workspace {
     double cap_factor;   /* how much solve_step shortened the step to STEP_CAP */
     double floor_step;   /* the change of x that the residual's rounding alone causes */
     int floor_hits;      /* Newton steps taken at that floor */
+    /* quadruple-precision residuals (cooling_quad.h), for ill-conditioned
+     * problems: use_quad switches residual() and linearise() to them */
+    const gm_mixture *target; /* the mixture asked for (w->mix may be a path stage) */
+    int use_quad;
+    gm_quad_pairs *qp;          /* constants of qp_mix, rebuilt when w->mix changes */
+    const gm_mixture *qp_mix;
+    gm_quad *q_tr, *q_rot, *qx_tr, *qx_rot; /* length n: T and rates */
+    double *emag_tr, *emag_rot; /* length n: the rounding scale of the rates (the
+                                   terms of the form that was evaluated) */
+    double accuracy;            /* relative accuracy asked for (gm_hcs_set_accuracy) */
 };
 
 gm_hcs_workspace *gm_hcs_alloc(const gm_mixture *mix)
@@ -51,8 +62,12 @@ gm_hcs_workspace *gm_hcs_alloc(const gm_mixture *mix)
         return NULL;
     size_t n = mix->n, m = n - 1 + mix->n_rotating;
     w->mix = mix;
+    w->target = mix;
+    w->accuracy = GM_TOLERANCE_DEFAULT;
     w->n = n;
     w->m = m;
+    w->q_tr = calloc(4 * n, sizeof *w->q_tr);
+    w->emag_tr = calloc(2 * n, sizeof *w->emag_tr);
     w->var_species = calloc(m + 1, sizeof *w->var_species);
     w->var_rot = calloc(m + 1, sizeof *w->var_rot);
     w->x = calloc(6 * (m + 1) + 6 * n + 4 * n * n, sizeof(double));
@@ -60,7 +75,7 @@ gm_hcs_workspace *gm_hcs_alloc(const gm_mixture *mix)
         w->J = gsl_matrix_alloc(m, m);
         w->perm = gsl_permutation_alloc(m);
     }
-    if (!w->var_species || !w->var_rot || !w->x || (m > 0 && (!w->J || !w->perm))) {
+    if (!w->var_species || !w->var_rot || !w->x || !w->q_tr || !w->emag_tr || (m > 0 && (!w->J || !w->perm))) {
         gm_hcs_free(w);
         return NULL;
     }
@@ -76,6 +91,10 @@ gm_hcs_workspace *gm_hcs_alloc(const gm_mixture *mix)
     w->mag_tr = w->xi_rot + n;
     w->mag_rot = w->mag_tr + n;
     w->jac_full = w->mag_rot + n;
+    w->q_rot = w->q_tr + n;
+    w->qx_tr = w->q_rot + n;
+    w->qx_rot = w->qx_tr + n;
+    w->emag_rot = w->emag_tr + n;
     size_t j = 0;
     for (size_t k = 1; k < n; k++, j++) {
         w->var_species[j] = k;
@@ -98,6 +117,9 @@ void gm_hcs_free(gm_hcs_workspace *w)
     free(w->var_species);
     free(w->var_rot);
     free(w->x);
+    free(w->q_tr);
+    free(w->emag_tr);
+    gm_quad_pairs_free(w->qp);
     if (w->J)
         gsl_matrix_free(w->J);
     if (w->perm)
@@ -106,6 +128,11 @@ void gm_hcs_free(gm_hcs_workspace *w)
 }
 
 size_t gm_hcs_size(const gm_hcs_workspace *w) { return w->m; }
+
+void gm_hcs_set_accuracy(gm_hcs_workspace *w, double relative)
+{
+    w->accuracy = relative > 0 ? relative : GM_TOLERANCE_DEFAULT;
+}
 
 /* x_j = ln(T_j / T1) -> the temperature arrays. */
 static void set_temperatures(gm_hcs_workspace *w, const double *x)
@@ -127,6 +154,67 @@ static double rate_of(const gm_hcs_workspace *w, size_t j, const double *xi_tr,
     return w->var_rot[j] ? xi_rot[w->var_species[j]] : xi_tr[w->var_species[j]];
 }
 
+/* The quadruple-precision constants of the current mixture (the target's
+ * contact values recomputed from the inputs; a path stage's taken as they
+ * are).  -1 when memory runs out. */
+static int quad_ready(gm_hcs_workspace *w)
+{
+    if (w->qp != NULL && w->qp_mix == w->mix)
+        return 0;
+    gm_quad_pairs_free(w->qp);
+    w->qp = gm_quad_pairs_alloc(w->mix, w->mix == w->target);
+    w->qp_mix = w->qp ? w->mix : NULL;
+    return w->qp ? 0 : -1;
+}
+
+/* Rates (and, with jac, the Jacobian) in quadruple precision at the
+ * temperatures w->q_tr / w->q_rot; the double copies in w->xi_tr, w->xi_rot. */
+static int quad_rates(gm_hcs_workspace *w, double *jac)
+{
+    if (quad_ready(w) != 0)
+        return -1;
+    gm_cooling_rates_quad(w->qp, w->q_tr, w->q_rot, w->qx_tr, w->qx_rot, w->mag_tr, w->mag_rot,
+                          w->emag_tr, w->emag_rot, jac);
+    for (size_t k = 0; k < w->n; k++) {
+        w->xi_tr[k] = (double)w->qx_tr[k];
+        w->xi_rot[k] = (double)w->qx_rot[k];
+    }
+    return 0;
+}
+
+static gm_quad quad_rate_of(const gm_hcs_workspace *w, size_t j)
+{
+    return w->var_rot[j] ? w->qx_rot[w->var_species[j]] : w->qx_tr[w->var_species[j]];
+}
+
+/* The rates at x, in double or (use_quad) quadruple precision, into
+ * w->xi_tr / w->xi_rot / w->mag_*, and the residuals F_j into F. */
+static int eval_rates(gm_hcs_workspace *w, const double *x, double *F, double *jac)
+{
+    set_temperatures(w, x);
+    if (w->use_quad) {
+        for (size_t k = 0; k < w->n; k++) {
+            w->q_tr[k] = w->T_tr[k];
+            w->q_rot[k] = w->T_rot[k];
+        }
+        if (quad_rates(w, jac) != 0)
+            return -1;
+        for (size_t j = 0; j < w->m; j++)
+            F[j] = (double)(quad_rate_of(w, j) - w->qx_tr[0]);
+        return 0;
+    }
+    if (jac)
+        gm_cooling_jacobian(w->mix, w->T_tr, w->T_rot, w->xi_tr, w->xi_rot, w->mag_tr,
+                            w->mag_rot, jac);
+    else
+        gm_cooling_rates(w->mix, w->T_tr, w->T_rot, w->xi_tr, w->xi_rot, w->mag_tr, w->mag_rot);
+    for (size_t j = 0; j < w->m; j++)
+        F[j] = rate_of(w, j, w->xi_tr, w->xi_rot) - w->xi_tr[0];
+    memcpy(w->emag_tr, w->mag_tr, w->n * sizeof *w->mag_tr);
+    memcpy(w->emag_rot, w->mag_rot, w->n * sizeof *w->mag_rot);
+    return 0;
+}
+
 /* Residual F at x; returns the merit 0.5 sum (F_j/scale_j)^2, or INFINITY
  * when something is not finite.  With update_scale the row scales are
  * recomputed at x; without, the linearisation's scales are kept, so that a
@@ -134,12 +222,11 @@ static double rate_of(const gm_hcs_workspace *w, size_t j, const double *xi_tr,
 static double residual(gm_hcs_workspace *w, const double *x, double *F, double *scale,
                        int update_scale)
 {
-    set_temperatures(w, x);
-    gm_cooling_rates(w->mix, w->T_tr, w->T_rot, w->xi_tr, w->xi_rot, w->mag_tr, w->mag_rot);
+    if (eval_rates(w, x, F, NULL) != 0)
+        return INFINITY;
     double merit = 0;
     for (size_t j = 0; j < w->m; j++) {
         size_t k = w->var_species[j];
-        F[j] = rate_of(w, j, w->xi_tr, w->xi_rot) - w->xi_tr[0];
         if (update_scale)
             scale[j] = w->var_rot[j] ? w->mag_rot[k] : w->mag_tr[k];
         double r = F[j] / scale[j];
@@ -151,16 +238,14 @@ static double residual(gm_hcs_workspace *w, const double *x, double *F, double *
 /* Fills w->F, w->scale and the row-scaled Jacobian w->J at w->x. */
 static int linearise(gm_hcs_workspace *w, gm_error *err)
 {
-    set_temperatures(w, w->x);
     size_t n = w->n, n2 = 2 * n;
-    gm_cooling_jacobian(w->mix, w->T_tr, w->T_rot, w->xi_tr, w->xi_rot, w->mag_tr, w->mag_rot,
-                        w->jac_full);
+    if (eval_rates(w, w->x, w->F, w->jac_full) != 0)
+        return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the HCS solver");
     const double *row0 = w->jac_full; /* xi_0^tr */
     w->merit = 0;
     for (size_t j = 0; j < w->m; j++) {
         size_t k = w->var_species[j];
         size_t row = w->var_rot[j] ? n + k : k;
-        w->F[j] = rate_of(w, j, w->xi_tr, w->xi_rot) - w->xi_tr[0];
         w->scale[j] = w->var_rot[j] ? w->mag_rot[k] : w->mag_tr[k];
         if (!(w->scale[j] > 0))
             return gm_fail(err, GM_ENOHCS, (int)k, w->var_rot[j] ? "T_rot" : "T_tr",
@@ -667,14 +752,18 @@ int gm_hcs_solve(gm_hcs_workspace *w, double T1_tr, const double *guess_T_tr,
     return GM_OK;
 }
 
-static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess_T_tr,
-                          const double *guess_T_rot, double deadline, double *T_tr,
-                          double *T_rot, gm_hcs_result *res, gm_error *err)
+/* One complete attempt: Newton / continuation from the guess, then the
+ * homotopy paths. */
+static int attempt(gm_hcs_workspace *w, double T1_tr, const double *guess_T_tr,
+                   const double *guess_T_rot, double deadline, gm_error *err)
 {
     int status = gm_hcs_init(w, T1_tr, guess_T_tr, guess_T_rot, err);
     if (status != GM_OK)
         return status;
-    status = run(w, 30, deadline, err);
+    /* 80: a species with a tiny moment of inertia has its T_rot far from
+     * equipartition (T_rot ~ q T) with a residual nearly flat in it, so
+     * capped steps need a few tens of iterations to get there */
+    status = run(w, 80, deadline, err);
     if (status == GM_ENOCONV || status == GM_ENOHCS) {
         /* The direct attempt failed; a mixture whose masses are all equal
          * is solvable from equipartition, so follow the solution from it. */
@@ -697,6 +786,198 @@ static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess
         if (status != GM_OK && direct == GM_ENOHCS)
             status = GM_ENOHCS;
     }
+    return status;
+}
+
+/* Residuals, row scales and the row-scaled Jacobian (in w->J) at the
+ * quadruple-precision temperatures w->q_tr / w->q_rot. */
+static int linearise_quad(gm_hcs_workspace *w)
+{
+    if (quad_rates(w, w->jac_full) != 0)
+        return -1;
+    size_t n = w->n, n2 = 2 * n;
+    for (size_t j = 0; j < w->m; j++) {
+        size_t k = w->var_species[j];
+        size_t row = w->var_rot[j] ? n + k : k;
+        w->F[j] = (double)(quad_rate_of(w, j) - w->qx_tr[0]);
+        w->scale[j] = w->var_rot[j] ? w->mag_rot[k] : w->mag_tr[k];
+        if (!(w->scale[j] > 0))
+            return -1;
+        for (size_t l = 0; l < w->m; l++) {
+            size_t col = w->var_rot[l] ? n + w->var_species[l] : w->var_species[l];
+            gsl_matrix_set(w->J, j, l, (w->jac_full[row * n2 + col] - w->jac_full[col]) / w->scale[j]);
+        }
+    }
+    return 0;
+}
+
+/* Above this many unknowns the error bound uses sampled columns of J^-1
+ * instead of the whole inverse (O(m^3)). */
+#define EXACT_BOUND_MAX 160
+
+/* Componentwise bound v on the error of ln T at the current point, from
+ * the condition of the problem: the exact solution x* satisfies
+ * x* - x = -J^-1 (F(x) + e) to first order, with e the rounding of the
+ * rates and of the pair constants, |e_j| <= c u (terms of xi_j + terms of
+ * xi_0), so |x* - x| <= |J^-1| (|F| + c u terms).  u is the unit roundoff of
+ * the residuals' precision.  J (row-scaled) must be in w->J, F and scale
+ * current; w->J is destroyed.  Writes v into w->delta; returns max v, or
+ * INFINITY when J is singular. */
+static double error_bound(gm_hcs_workspace *w, double u)
+{
+    size_t m = w->m;
+    double c = (32.0 + (double)w->n) * u;
+    double *r = w->x_trial, *v = w->delta;
+    for (size_t j = 0; j < m; j++) {
+        size_t k = w->var_species[j];
+        double e = w->var_rot[j] ? w->emag_rot[k] : w->emag_tr[k];
+        r[j] = fabs(w->F[j]) / w->scale[j] + c * (e + w->emag_tr[0]) / w->scale[j];
+        v[j] = 0.0;
+    }
+    if (m == 0)
+        return 0.0;
+    int signum;
+    if (gsl_linalg_LU_decomp(w->J, w->perm, &signum) != 0)
+        return INFINITY;
+    for (size_t j = 0; j < m; j++)
+        if (gsl_matrix_get(w->J, j, j) == 0.0)
+            return INFINITY;
+    double *col = malloc(m * sizeof *col);
+    if (col == NULL)
+        return INFINITY;
+    gsl_vector_view cv = gsl_vector_view_array(col, m);
+    if (m <= EXACT_BOUND_MAX) {
+        for (size_t l = 0; l < m; l++) { /* column l of J^-1, weighted by r_l */
+            memset(col, 0, m * sizeof *col);
+            col[l] = 1.0;
+            gsl_linalg_LU_svx(w->J, w->perm, &cv.vector);
+            for (size_t i = 0; i < m; i++)
+                v[i] += fabs(col[i]) * r[l];
+        }
+    } else {
+        /* J^-1 (s r) for 8 sign patterns s, times 4: an estimate, not a
+         * bound (documented in hcs.h). */
+        unsigned long seed = 12345;
+        for (int t = 0; t < 8; t++) {
+            for (size_t l = 0; l < m; l++) {
+                seed = seed * 6364136223846793005UL + 1442695040888963407UL;
+                col[l] = (seed >> 63) ? r[l] : -r[l];
+            }
+            gsl_linalg_LU_svx(w->J, w->perm, &cv.vector);
+            for (size_t i = 0; i < m; i++)
+                v[i] = fmax(v[i], 4.0 * fabs(col[i]));
+        }
+    }
+    free(col);
+    double big = 0;
+    for (size_t i = 0; i < m; i++)
+        big = isfinite(v[i]) ? fmax(big, v[i]) : INFINITY;
+    return big;
+}
+
+/* Relative error bound of rate `row` of w->jac_full (value r, terms mag)
+ * given the ln T error bound v (w->delta): |d r / d ln T| v + c u mag. */
+static double rate_error(const gm_hcs_workspace *w, size_t row, double r, double mag, double u)
+{
+    size_t n = w->n, n2 = 2 * n;
+    double d = (32.0 + (double)n) * u * mag;
+    for (size_t l = 0; l < w->m; l++) {
+        size_t col = w->var_rot[l] ? n + w->var_species[l] : w->var_species[l];
+        d += fabs(w->jac_full[row * n2 + col]) * w->delta[l];
+    }
+    return d / fabs(r);
+}
+
+/* Newton's method on the quadruple-precision residuals from the current
+ * solution, with temperatures held in quadruple precision (so that the
+ * answer is not limited by ln T in double): each correction multiplies
+ * T_j by e^delta_j.  Stops when the correction is at the quadruple-
+ * precision floor or stops shrinking.  Leaves the linearisation at the
+ * final point (for error_bound).  Returns the last correction, or a
+ * negative value when a step could not be computed. */
+static double refine_quad(gm_hcs_workspace *w, double deadline)
+{
+    set_temperatures(w, w->x);
+    for (size_t k = 0; k < w->n; k++) {
+        w->q_tr[k] = w->T_tr[k];
+        w->q_rot[k] = w->T_rot[k];
+    }
+    double prev = INFINITY, step = 0;
+    gsl_vector_view d = gsl_vector_view_array(w->delta, w->m + 1);
+    d.vector.size = w->m;
+    for (int it = 0; it < 12 && w->m > 0; it++) {
+        if (linearise_quad(w) != 0)
+            return -1;
+        if (deadline > 0 && gm_clock_seconds() > deadline)
+            break;
+        int signum;
+        for (size_t j = 0; j < w->m; j++)
+            w->delta[j] = -w->F[j] / w->scale[j];
+        if (gsl_linalg_LU_decomp(w->J, w->perm, &signum) != 0 ||
+            gsl_linalg_LU_svx(w->J, w->perm, &d.vector) != 0)
+            return -1;
+        step = max_abs(w->delta, w->m);
+        if (!isfinite(step) || step > 0.5)
+            return -1; /* not in Newton's basin: keep the double solution */
+        for (size_t j = 0; j < w->m; j++) {
+            size_t k = w->var_species[j];
+            gm_quad f = gm_quad_exp_small(w->delta[j]);
+            if (w->var_rot[j])
+                w->q_rot[k] *= f;
+            else
+                w->q_tr[k] *= f;
+        }
+        if (step < 1e-31 || (it >= 2 && step > 0.5 * prev))
+            break;
+        prev = step;
+    }
+    if (linearise_quad(w) != 0)
+        return -1;
+    for (size_t j = 0; j < w->m; j++) { /* ln T in double, for what follows */
+        size_t k = w->var_species[j];
+        w->x[j] = log((double)((w->var_rot[j] ? w->q_rot[k] : w->q_tr[k]) / w->q_tr[0]));
+    }
+    return step;
+}
+
+/* A rate or temperature error bound above accuracy / REFINE_MARGIN asks
+ * for the quadruple-precision refinement: the estimate reported for the
+ * outputs is about 6 times the larger bound, so it then stays under the
+ * accuracy asked for.  (The double-precision bound of a well-conditioned
+ * problem is 1e-13 to 1e-12: those keep their answer bit for bit.) */
+#define REFINE_MARGIN 8.0
+#define QUAD_ROUNDOFF 9.6296497219361793e-35 /* 2^-113 */
+
+static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess_T_tr,
+                          const double *guess_T_rot, double deadline, double *T_tr,
+                          double *T_rot, gm_hcs_result *res, gm_error *err)
+{
+    w->use_quad = 0;
+    gm_error first = {0};
+    int status;
+    if (gm_mixture_conserves_energy(w->mix)) {
+        /* No collision dissipates: the HCS is equilibrium, every temperature
+         * equal (the rates vanish there exactly; solving for it would only
+         * find rounding noise, which near q = 0 is of order one). */
+        status = gm_hcs_init(w, T1_tr, NULL, NULL, err);
+        if (status != GM_OK)
+            return status;
+        w->converged = 1;
+    } else {
+        status = attempt(w, T1_tr, guess_T_tr, guess_T_rot, deadline, err);
+    }
+    if (status == GM_ENOCONV || status == GM_ENOHCS || status == GM_ENUMERIC) {
+        /* Double-precision residuals may be noise here (the problem is
+         * ill-conditioned): try again with quadruple-precision ones. */
+        if (err)
+            first = *err;
+        w->use_quad = 1;
+        status = attempt(w, T1_tr, guess_T_tr, guess_T_rot, deadline, err);
+        if (status != GM_OK && status != GM_EBUDGET && err)
+            *err = first;
+        if (status != GM_OK && status != GM_EBUDGET)
+            status = first.status ? first.status : status;
+    }
     if (status != GM_OK)
         return status;
 
@@ -705,13 +986,21 @@ static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess
      * least to cancellation (near beta = -1 the translational rates are
      * small differences of large terms; the rotational ones are not). */
     const gm_mixture *mix = w->mix;
+    size_t n = w->n;
+    int conservative = gm_mixture_conserves_energy(mix);
+    double u = w->use_quad ? QUAD_ROUNDOFF : DBL_EPSILON / 2;
+    int refined = 0;
+    double e_T = 0, e_xi = 0, step = w->last_step;
+    double refine_level = w->accuracy / REFINE_MARGIN;
+    if (conservative)
+        e_T = 0.0; /* equipartition, exactly */
+    else if (linearise(w, NULL) != GM_OK)
+        e_T = INFINITY;
+    else
+        e_T = error_bound(w, u);
     residual(w, w->x, w->F, w->scale, 1);
-    /* F_j = xi_j - xi_0^tr is a difference of two rates: measure it against
-     * the larger of their magnitudes, the scale of its round-off. */
-    double worst = 0;
-    for (size_t j = 0; j < w->m; j++)
-        worst = fmax(worst, fabs(w->F[j]) / fmax(w->scale[j], w->mag_tr[0]));
     double xi = w->xi_tr[0], cond = w->mag_tr[0] / fabs(w->xi_tr[0]);
+    size_t xi_row = 0;
     for (size_t j = 0; j < w->m; j++) {
         size_t k = w->var_species[j];
         double r = w->var_rot[j] ? w->xi_rot[k] : w->xi_tr[k];
@@ -719,32 +1008,76 @@ static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess
         if (c < cond) {
             cond = c;
             xi = r;
+            xi_row = w->var_rot[j] ? n + k : k;
         }
     }
-    int conservative = gm_mixture_conserves_energy(mix);
+    if (!conservative)
+        e_xi = rate_error(w, xi_row, xi, xi_row < n ? w->emag_tr[xi_row] : w->emag_rot[xi_row - n],
+                          u);
+    if (!conservative && (!(e_T <= refine_level) || !(e_xi <= refine_level) || !(xi > 0))) {
+        double q_step = refine_quad(w, deadline);
+        if (q_step >= 0) {
+            refined = 1;
+            step = q_step;
+            u = QUAD_ROUNDOFF;
+            /* the rates and their bounds at the refined point; every rate
+             * is a candidate, the best-bounded one is reported */
+            e_T = error_bound(w, u); /* destroys w->J, keeps jac_full */
+            xi = (double)w->qx_tr[0];
+            e_xi = rate_error(w, 0, xi, w->emag_tr[0], u);
+            for (size_t j = 0; j < w->m; j++) {
+                size_t k = w->var_species[j];
+                size_t row = w->var_rot[j] ? n + k : k;
+                double r = (double)quad_rate_of(w, j);
+                double e =
+                    rate_error(w, row, r, w->var_rot[j] ? w->emag_rot[k] : w->emag_tr[k], u);
+                if (e < e_xi) {
+                    e_xi = e;
+                    xi = r;
+                }
+            }
+        }
+    }
     if (conservative) {
         xi = 0.0;
-        cond = 1.0;
+        e_xi = 0.0;
     } else if (!(xi > 0)) {
         return gm_fail(err, GM_ENOHCS, -1, "",
                        "the state of equal cooling rates has cooling rate %.3g <= 0: no "
                        "homogeneous cooling state",
                        xi);
     }
-    for (size_t k = 0; k < w->n; k++) {
-        T_tr[k] = w->T_tr[k];
-        T_rot[k] = mix->rotates[k] ? w->T_rot[k] : NAN;
+    /* F_j = xi_j - xi_0^tr is a difference of two rates: measure it against
+     * the larger of their magnitudes, the scale of its round-off. */
+    double worst = 0;
+    for (size_t j = 0; j < w->m; j++)
+        worst = fmax(worst, fabs(w->F[j]) / fmax(w->scale[j], w->mag_tr[0]));
+    for (size_t k = 0; k < n; k++) {
+        T_tr[k] = refined ? (double)w->q_tr[k] : w->T_tr[k];
+        T_rot[k] = mix->rotates[k] ? (refined ? (double)w->q_rot[k] : w->T_rot[k]) : NAN;
+    }
+    if (!refined) {
+        /* exp(x) in double: its rounding, relative eps (1 + |x|) */
+        double xmax = 0;
+        for (size_t j = 0; j < w->m; j++)
+            xmax = fmax(xmax, fabs(w->x[j]));
+        e_T += DBL_EPSILON * (1 + xmax);
     }
     if (res) {
         res->iterations = w->iterations;
         res->used_continuation = w->used_continuation;
         res->residual = worst;
-        res->step = w->last_step;
+        res->step = step;
         res->cooling_rate = xi;
         /* Round-off of the chosen rate, plus the effect of the remaining
-         * error of ln T on it (d xi / d ln T ~ its terms). */
+         * error of ln T on it (d xi / d ln T ~ its terms); at least the
+         * old estimate cond (8 eps + max(step, residual)) when in double. */
         res->cooling_rate_error =
-            conservative ? 0.0 : cond * (8 * DBL_EPSILON + fmax(w->last_step, worst));
+            conservative ? 0.0
+                         : (refined ? e_xi
+                                    : fmax(e_xi, cond * (8 * DBL_EPSILON + fmax(step, worst))));
+        res->T_error = e_T;
+        res->refined = refined;
         res->relaxation_rate = slowest_rate(w);
     }
     return GM_OK;

@@ -35,6 +35,9 @@ typedef struct gm_hcs_result {
     double cooling_rate;       /* the common xi; exactly 0 when no collision dissipates */
     double cooling_rate_error; /* estimated relative error of cooling_rate */
     double relaxation_rate;    /* slowest decay rate of a perturbation of the ratios; 0 if none */
+    double T_error;            /* bound on the relative error of every temperature, from the
+                                  condition of the problem (see gm_hcs_solve) */
+    int refined;               /* 1 when refined with quadruple-precision residuals */
 } gm_hcs_result;
 
 /* Allocates a workspace for the prepared mixture mix (borrowed: it must
@@ -44,6 +47,11 @@ void gm_hcs_free(gm_hcs_workspace *w);
 
 /* Number of unknowns, n - 1 + n_rotating. */
 size_t gm_hcs_size(const gm_hcs_workspace *w);
+
+/* The relative accuracy the caller wants (default GM_TOLERANCE_DEFAULT):
+ * solutions whose error bound is not well below it are refined in
+ * quadruple precision (see gm_hcs_solve). */
+void gm_hcs_set_accuracy(gm_hcs_workspace *w, double relative);
 
 /* Starts from the given guess (any positive temperatures; only their ratios
  * matter) or, with guess_T_tr == NULL, from equipartition.  T1_tr > 0 is
@@ -60,7 +68,20 @@ int gm_hcs_test(const gm_hcs_workspace *w);
 
 /* Runs init / iterate / test until convergence, GM_HCS_MAX_ITERATIONS or the
  * deadline (gm_clock_seconds() value; 0: none).  On success writes the HCS
- * temperatures (T_rot[k] = NAN for species that do not rotate) and res. */
+ * temperatures (T_rot[k] = NAN for species that do not rotate) and res.
+ *
+ * Accuracy: at the solution the condition of the problem is measured,
+ * |J^-1| (|F| + c u terms) with J the Jacobian of the residuals, u the unit
+ * roundoff and "terms" the magnitudes of the rates' terms (rounding of the
+ * rates and of the pair constants); that bounds the error of ln T (to first
+ * order; with more than 160 unknowns it is estimated from sampled columns).
+ * The cooling rate's bound adds |d xi / d ln T| times it.  When either
+ * exceeds an eighth of the accuracy asked for, Newton steps with quadruple-precision residuals
+ * (cooling_quad.h) refine the temperatures and the bound is taken again at
+ * quadruple roundoff; the double solution is kept when that fails.  If the
+ * double-precision solve fails (noise at an ill-conditioned solution, or a
+ * rate of the wrong sign), it is repeated with quadruple-precision
+ * residuals. */
 int gm_hcs_solve(gm_hcs_workspace *w, double T1_tr, const double *guess_T_tr,
                  const double *guess_T_rot, double deadline, double *T_tr, double *T_rot,
                  gm_hcs_result *res, gm_error *err);

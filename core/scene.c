@@ -170,6 +170,7 @@ static int solve_hcs(gm_scene *s, gm_error *err)
     if (w == NULL)
         return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the HCS solver");
     gm_hcs_result res;
+    gm_hcs_set_accuracy(w, s->tolerance);
     int status = gm_hcs_solve(w, s->T_tr0[0], s->hcs_guess_T_tr, s->hcs_guess_T_rot, s->deadline,
                               s->T_tr, s->T_rot, &res, err);
     gm_hcs_free(w);
@@ -189,18 +190,20 @@ static int solve_hcs(gm_scene *s, gm_error *err)
     s->relaxation_time = res.relaxation_rate > 0 ? 1.0 / res.relaxation_rate : NAN;
     s->method = "closed-form";
 
-    /* Error budget: the temperatures carry the solver's last correction
-     * (plus rounding); tau_v and D depend on them with sensitivity <= 1;
-     * the MSD on D, tau_v and tau0, whose relative sensitivities are <= 1
-     * each. */
-    double e_T = res.step + 8 * DBL_EPSILON * (double)n;
+    /* Error budget: the temperatures carry the larger of the solver's last
+     * correction and the condition bound of the solution (hcs.h), plus
+     * rounding; tau_v and D depend on them with sensitivity <= 1; the
+     * series and the MSD on D, tau_v and tau0, whose relative
+     * sensitivities are <= 1 each. */
+    double e_T = fmax(res.step, res.T_error) + 8 * DBL_EPSILON * (double)n;
     double e_xi = res.cooling_rate_error;
     s->error_estimate = 4 * e_T + (s->want & GM_WANT_MSD ? 2 * e_xi : e_xi) + 16 * DBL_EPSILON;
-    if (e_xi > 1e-8)
+    if (!(s->error_estimate <= s->tolerance))
         gm_scene_warn(s,
-                      "accuracy degraded: the cooling rate is a small difference of large "
-                      "terms here and is known to about %.1e relative",
-                      e_xi);
+                      "accuracy degraded: the HCS is ill-conditioned here (a small change of "
+                      "the inputs moves it far); temperatures are known to about %.1e and the "
+                      "cooling rate to about %.1e relative, above the tolerance %.1e",
+                      e_T, e_xi, s->tolerance);
 
     /* A perturbation of the ratios decays at a rate lambda(t) proportional
      * to sqrt(T), i.e. like (1 + t/tau0)^(-lambda tau0): a power law.  With

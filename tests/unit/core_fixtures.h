@@ -4,6 +4,7 @@
 #define GM_TEST_CORE_FIXTURES_H
 
 #include <math.h>
+#include <quadmath.h>
 #include <stdio.h>
 
 #include "core/mixture.h"
@@ -64,12 +65,13 @@ static inline gm_mixture *fixture_two(double eps, double beta, double mass2, dou
  * whose positive root is evaluated without cancellation. */
 static inline double one_component_theta(double eps, double beta, double q)
 {
-    /* long double: the bracket of K cancels for q -> 0 */
-    long double a = 0.5L * (1 + (long double)eps), qq = q;
-    long double b = qq * (1 + (long double)beta) / (2 * (1 + qq));
-    long double K = qq * (a - a * a + b - b * b - b / qq + b * b / (qq * qq)) / (b * b);
-    long double r = sqrtl(K * K + 4);
-    return (double)(K >= 0 ? 0.5L * (K + r) : 2.0L / (r - K));
+    /* quadruple precision: the bracket of K cancels for q -> 0 (long
+     * double left 1.4e-14 at q = 1e-6) */
+    __float128 a = 0.5Q * (1 + (__float128)eps), qq = q;
+    __float128 b = qq * (1 + (__float128)beta) / (2 * (1 + qq));
+    __float128 K = qq * (a - a * a + b - b * b - b / qq + b * b / (qq * qq)) / (b * b);
+    __float128 r = sqrtq(K * K + 4);
+    return (double)(K >= 0 ? 0.5Q * (K + r) : 2.0Q / (r - K));
 }
 
 #endif

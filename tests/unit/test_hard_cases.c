@@ -76,7 +76,10 @@ static void test_extreme_mass_ratios(void **state)
             assert_true(isfinite(s->T_tr_series[p]));
         }
         assert_true(s->msd[0] == 0.0 && s->msd[3] == 0.0);
-        assert_true(s->error_estimate < 1e-12);
+        /* the estimate includes the condition of the problem (a bound,
+         * 1.7e-12 here): it must stay under the tolerance, no warning */
+        assert_true(s->error_estimate < s->tolerance);
+        assert_int_equal(s->n_warnings, 0);
         gm_scene_free(s);
     }
 }
