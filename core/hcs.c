@@ -47,12 +47,12 @@ struct gm_hcs_workspace {
      * problems: use_quad switches residual() and linearise() to them */
     const gm_mixture *target; /* the mixture asked for (w->mix may be a path stage) */
     int use_quad;
-    gm_quad_pairs *qp;          /* constants of qp_mix, rebuilt when w->mix changes */
+    gm_quad_pairs *qp; /* constants of qp_mix, rebuilt when w->mix changes */
     const gm_mixture *qp_mix;
     gm_quad *q_tr, *q_rot, *qx_tr, *qx_rot; /* length n: T and rates */
-    double *emag_tr, *emag_rot; /* length n: the rounding scale of the rates (the
-                                   terms of the form that was evaluated) */
-    double accuracy;            /* relative accuracy asked for (gm_hcs_set_accuracy) */
+    double *emag_tr, *emag_rot;             /* length n: the rounding scale of the rates (the
+                                               terms of the form that was evaluated) */
+    double accuracy;                        /* relative accuracy asked for (gm_hcs_set_accuracy) */
 };
 
 gm_hcs_workspace *gm_hcs_alloc(const gm_mixture *mix)
@@ -75,7 +75,8 @@ gm_hcs_workspace *gm_hcs_alloc(const gm_mixture *mix)
         w->J = gsl_matrix_alloc(m, m);
         w->perm = gsl_permutation_alloc(m);
     }
-    if (!w->var_species || !w->var_rot || !w->x || !w->q_tr || !w->emag_tr || (m > 0 && (!w->J || !w->perm))) {
+    if (!w->var_species || !w->var_rot || !w->x || !w->q_tr || !w->emag_tr ||
+        (m > 0 && (!w->J || !w->perm))) {
         gm_hcs_free(w);
         return NULL;
     }
@@ -204,8 +205,8 @@ static int eval_rates(gm_hcs_workspace *w, const double *x, double *F, double *j
         return 0;
     }
     if (jac)
-        gm_cooling_jacobian(w->mix, w->T_tr, w->T_rot, w->xi_tr, w->xi_rot, w->mag_tr,
-                            w->mag_rot, jac);
+        gm_cooling_jacobian(w->mix, w->T_tr, w->T_rot, w->xi_tr, w->xi_rot, w->mag_tr, w->mag_rot,
+                            jac);
     else
         gm_cooling_rates(w->mix, w->T_tr, w->T_rot, w->xi_tr, w->xi_rot, w->mag_tr, w->mag_rot);
     for (size_t j = 0; j < w->m; j++)
@@ -559,15 +560,36 @@ static void restart_at(gm_hcs_workspace *w, const double *x)
     w->floor_hits = 0;
 }
 
+/* The unknown with the largest scaled residual: the temperature that is
+ * furthest from a common cooling rate (for error messages). */
+static size_t worst_unknown(const gm_hcs_workspace *w)
+{
+    size_t worst = 0;
+    double big = -1;
+    for (size_t j = 0; j < w->m; j++) {
+        double r = w->scale[j] > 0 ? fabs(w->F[j]) / w->scale[j] : INFINITY;
+        if (!(r <= big)) {
+            big = r;
+            worst = j;
+        }
+    }
+    return worst;
+}
+
 /* Iterates until converged, `budget` more iterations, or the deadline. */
 static int run(gm_hcs_workspace *w, int budget, double deadline, gm_error *err)
 {
     for (int it = 0; gm_hcs_test(w) != GM_OK; it++) {
-        if (it >= budget)
-            return gm_fail(err, GM_ENOCONV, -1, "",
+        if (it >= budget) {
+            size_t j = w->m > 0 ? worst_unknown(w) : 0;
+            size_t k = w->m > 0 ? w->var_species[j] : 0;
+            const char *which = w->m > 0 && w->var_rot[j] ? "rotational" : "translational";
+            return gm_fail(err, GM_ENOCONV, (int)k, "",
                            "the HCS solver did not converge in %d iterations (last correction "
-                           "of ln T: %.3g)",
-                           w->iterations, w->last_step);
+                           "of ln T: %.3g; furthest from the common cooling rate: species %zu's "
+                           "%s temperature)",
+                           w->iterations, w->last_step, k + 1, which);
+        }
         if (deadline > 0 && gm_clock_seconds() > deadline)
             return gm_fail(err, GM_EBUDGET, -1, "",
                            "the HCS solve exceeded the compute budget after %d iterations",
@@ -683,10 +705,14 @@ static int solve_by_homotopy(gm_hcs_workspace *w, path_fn path, double deadline,
     memcpy(x_cur, w->x, m * sizeof *x_cur);
     while (s < 1.0) {
         if (w->iterations > 4 * GM_HCS_MAX_ITERATIONS || ds < 1e-4) {
-            status = gm_fail(err, GM_ENOCONV, -1, "",
-                             "the HCS solver did not converge: continuation stalled at %.3g of "
-                             "the way (%d iterations)",
-                             s, w->iterations);
+            size_t j = w->m > 0 ? worst_unknown(w) : 0;
+            size_t k = w->m > 0 ? w->var_species[j] : 0;
+            status =
+                gm_fail(err, GM_ENOCONV, (int)k, "",
+                        "the HCS solver did not converge: continuation stalled at %.3g of "
+                        "the way (%d iterations; furthest from the common cooling rate: "
+                        "species %zu's %s temperature)",
+                        s, w->iterations, k + 1, w->var_rot[j] ? "rotational" : "translational");
             goto done;
         }
         double s_try = fmin(1.0, s + ds);
@@ -722,8 +748,8 @@ done:
 }
 
 static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess_T_tr,
-                          const double *guess_T_rot, double deadline, double *T_tr,
-                          double *T_rot, gm_hcs_result *res, gm_error *err);
+                          const double *guess_T_rot, double deadline, double *T_tr, double *T_rot,
+                          gm_hcs_result *res, gm_error *err);
 
 /* The rates are homogeneous of degree 1/2 in the temperatures, so a scale
  * T1 = 4^k T1' is solved at T1' and scaled back exactly (powers of two):
@@ -737,8 +763,8 @@ int gm_hcs_solve(gm_hcs_workspace *w, double T1_tr, const double *guess_T_tr,
     int k = 0;
     if (isfinite(T1_tr) && T1_tr > 0 && fabs(log2(T1_tr)) > 100)
         k = (int)lround(0.5 * log2(T1_tr));
-    int status = solve_at_scale(w, ldexp(T1_tr, -2 * k), guess_T_tr, guess_T_rot, deadline,
-                                T_tr, T_rot, res, err);
+    int status = solve_at_scale(w, ldexp(T1_tr, -2 * k), guess_T_tr, guess_T_rot, deadline, T_tr,
+                                T_rot, res, err);
     if (status != GM_OK || k == 0)
         return status;
     for (size_t j = 0; j < w->n; j++) {
@@ -805,7 +831,8 @@ static int linearise_quad(gm_hcs_workspace *w)
             return -1;
         for (size_t l = 0; l < w->m; l++) {
             size_t col = w->var_rot[l] ? n + w->var_species[l] : w->var_species[l];
-            gsl_matrix_set(w->J, j, l, (w->jac_full[row * n2 + col] - w->jac_full[col]) / w->scale[j]);
+            gsl_matrix_set(w->J, j, l,
+                           (w->jac_full[row * n2 + col] - w->jac_full[col]) / w->scale[j]);
         }
     }
     return 0;
@@ -949,8 +976,8 @@ static double refine_quad(gm_hcs_workspace *w, double deadline)
 #define QUAD_ROUNDOFF 9.6296497219361793e-35 /* 2^-113 */
 
 static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess_T_tr,
-                          const double *guess_T_rot, double deadline, double *T_tr,
-                          double *T_rot, gm_hcs_result *res, gm_error *err)
+                          const double *guess_T_rot, double deadline, double *T_tr, double *T_rot,
+                          gm_hcs_result *res, gm_error *err)
 {
     w->use_quad = 0;
     gm_error first = {0};
@@ -1012,8 +1039,8 @@ static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess
         }
     }
     if (!conservative)
-        e_xi = rate_error(w, xi_row, xi, xi_row < n ? w->emag_tr[xi_row] : w->emag_rot[xi_row - n],
-                          u);
+        e_xi =
+            rate_error(w, xi_row, xi, xi_row < n ? w->emag_tr[xi_row] : w->emag_rot[xi_row - n], u);
     if (!conservative && (!(e_T <= refine_level) || !(e_xi <= refine_level) || !(xi > 0))) {
         double q_step = refine_quad(w, deadline);
         if (q_step >= 0) {
@@ -1029,8 +1056,7 @@ static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess
                 size_t k = w->var_species[j];
                 size_t row = w->var_rot[j] ? n + k : k;
                 double r = (double)quad_rate_of(w, j);
-                double e =
-                    rate_error(w, row, r, w->var_rot[j] ? w->emag_rot[k] : w->emag_tr[k], u);
+                double e = rate_error(w, row, r, w->var_rot[j] ? w->emag_rot[k] : w->emag_tr[k], u);
                 if (e < e_xi) {
                     e_xi = e;
                     xi = r;
@@ -1073,9 +1099,9 @@ static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess
          * error of ln T on it (d xi / d ln T ~ its terms); at least the
          * old estimate cond (8 eps + max(step, residual)) when in double. */
         res->cooling_rate_error =
-            conservative ? 0.0
-                         : (refined ? e_xi
-                                    : fmax(e_xi, cond * (8 * DBL_EPSILON + fmax(step, worst))));
+            conservative
+                ? 0.0
+                : (refined ? e_xi : fmax(e_xi, cond * (8 * DBL_EPSILON + fmax(step, worst))));
         res->T_error = e_T;
         res->refined = refined;
         res->relaxation_rate = slowest_rate(w);

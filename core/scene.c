@@ -246,6 +246,44 @@ static int solve_hcs(gm_scene *s, gm_error *err)
     return GM_OK;
 }
 
+/* 1 when the given start is equilibrium: a mixture that conserves energy
+ * and one temperature for every T^tr and every T^rot that exists. */
+static int stationary_start(const gm_scene *s)
+{
+    const gm_mixture *mix = s->mix;
+    if (!gm_mixture_conserves_energy(mix))
+        return 0;
+    double T = s->T_tr0[0];
+    for (size_t k = 0; k < mix->n; k++)
+        if (s->T_tr0[k] != T || (mix->rotates[k] && s->T_rot0[k] != T))
+            return 0;
+    return 1;
+}
+
+/* Series of a stationary state: constant temperatures, tau_v and D, and
+ * the no-cooling MSD 6 D t - 6 D tau_v (1 - e^-t/tau_v) (eq. R2theo with
+ * tau0 = infinity). */
+static void fill_stationary_series(gm_scene *s)
+{
+    const gm_mixture *mix = s->mix;
+    size_t n = mix->n, nt = s->n_times;
+    for (size_t j = 0; j < nt; j++) {
+        for (size_t k = 0; k < n; k++) {
+            size_t p = k * nt + j;
+            if (s->T_tr_series) {
+                s->T_tr_series[p] = s->T_tr[k];
+                s->T_rot_series[p] = mix->rotates[k] ? s->T_rot[k] : NAN;
+            }
+            if (s->tau_v_series) {
+                s->tau_v_series[p] = s->tau_v[k];
+                s->D_series[p] = s->D[k];
+            }
+            if (s->msd)
+                s->msd[p] = gm_msd_hcs(s->times[j], s->D[k], s->tau_v[k], INFINITY);
+        }
+    }
+}
+
 /* The general path: the ODEs from the given temperatures. */
 static int solve_given(gm_scene *s, gm_error *err)
 {
@@ -275,6 +313,20 @@ static int solve_given(gm_scene *s, gm_error *err)
     s->hcs_residual = NAN;
     s->method = "ode";
     s->error_estimate = 0;
+    if (stationary_start(s)) {
+        /* No collision dissipates and every temperature is equal: the
+         * start is equilibrium and stays so (the rates vanish exactly),
+         * whatever the time span: closed forms, no stepping. */
+        for (size_t k = 0; k < n; k++) {
+            s->cooling_rate_tr[k] = 0.0;
+            if (mix->rotates[k])
+                s->cooling_rate_rot[k] = 0.0;
+        }
+        s->method = "closed-form";
+        s->error_estimate = 8 * DBL_EPSILON * (double)n + 16 * DBL_EPSILON;
+        fill_stationary_series(s);
+        return GM_OK;
+    }
     if (s->n_times == 0 || s->want == 0)
         return GM_OK; /* t = 0 values only: nothing to integrate */
 
