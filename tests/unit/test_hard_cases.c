@@ -130,10 +130,43 @@ static void test_packing_limits(void **state)
     gm_mixture_set_species(s->mix, 0, 1, 1, 1.0001 * n_at_phi1, 0.4, NULL);
     gm_error e;
     assert_int_equal(gm_scene_solve(s, &e), GM_EDOMAIN);
+    /* under the dilute model g2 = 1 does not diverge: the reason is the
+     * impossible packing */
+    gm_mixture_set_pair_correlation(s->mix, GM_G2_DILUTE);
+    assert_int_equal(gm_scene_solve(s, &e), GM_EDOMAIN);
+    assert_non_null(strstr(e.message, "not a valid packing"));
+    assert_null(strstr(e.message, "diverges"));
+    gm_mixture_set_pair_correlation(s->mix, GM_G2_PY);
     gm_mixture_set_species(s->mix, 0, 1, 1, 1e-12, 0.4, NULL);
     assert_hcs_ok(s, 1e-13);
     assert_int_equal((int)s->n_warnings, 0);
     gm_scene_free(s);
+}
+
+/* eps = 1 with no species that rotates (q = 0): no collision dissipates,
+ * whatever beta, so there is no cooling (as for eps = 1, beta = +-1). */
+static void test_no_cooling_without_rotation(void **state)
+{
+    (void)state;
+    for (size_t n = 1; n <= 2; n++) {
+        gm_scene *s = gm_scene_alloc(n, 2);
+        for (size_t k = 0; k < n; k++)
+            gm_mixture_set_species(s->mix, k, 1.0 + 2.0 * (double)k, 1.0, 0.01, 0.0, NULL);
+        gm_mixture_set_restitution(s->mix, 1.0, 0.3, NULL);
+        s->want = GM_WANT_MSD;
+        s->times[0] = 1.0;
+        s->times[1] = 1e6;
+        gm_error e;
+        assert_int_equal(gm_scene_solve(s, &e), GM_OK);
+        assert_true(s->cooling_rate == 0.0 && !isfinite(s->tau0)); /* rendered null */
+        for (size_t k = 0; k < n; k++) {
+            assert_true(s->T_tr[k] == 1.0 && isnan(s->T_rot[k]));
+            /* no cooling: 6 D t - 6 D tau_v (1 - e^-t/tau_v) */
+            double t = 1e6, D = s->D[k], tv = s->tau_v[k];
+            assert_rel(s->msd[k * 2 + 1], 6 * D * t - 6 * D * tv * (1 - exp(-t / tv)), 1e-14);
+        }
+        gm_scene_free(s);
+    }
 }
 
 /* 100 species through the scene, with MSD at 0 and 1e300. */
@@ -216,7 +249,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_extreme_mass_ratios),   cmocka_unit_test(test_density_span),
         cmocka_unit_test(test_restitution_extremes),  cmocka_unit_test(test_packing_limits),
-        cmocka_unit_test(test_hundred_species_scene), cmocka_unit_test(test_parameter_scan),
+        cmocka_unit_test(test_hundred_species_scene),
+        cmocka_unit_test(test_no_cooling_without_rotation), cmocka_unit_test(test_parameter_scan),
     };
     return cmocka_run_group_tests_name("hard cases", tests, NULL, NULL);
 }
