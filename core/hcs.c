@@ -508,20 +508,30 @@ int gm_hcs_test(const gm_hcs_workspace *w) { return w->converged ? GM_OK : GM_EN
  * eigenvalue of J, by inverse iteration on its LU factors (J unscaled).  The
  * eigenvalues of this relaxation problem are real and positive in every case
  * we have met; inverse iteration returns the one of least modulus. */
-static double slowest_rate(gm_hcs_workspace *w)
+/* Linearises at w->x, undoes the row scaling and LU-factors J in w->J
+ * (shared by the error bound and the relaxation rate).  0, or -1 when J
+ * is singular or the linearisation fails. */
+static int factor_unscaled(gm_hcs_workspace *w)
 {
     size_t m = w->m;
     if (m == 0 || linearise(w, NULL) != GM_OK)
-        return 0.0;
+        return -1;
     for (size_t j = 0; j < m; j++) /* undo the row scaling */
         for (size_t l = 0; l < m; l++)
             gsl_matrix_set(w->J, j, l, gsl_matrix_get(w->J, j, l) * w->scale[j]);
     int signum;
     if (gsl_linalg_LU_decomp(w->J, w->perm, &signum) != 0)
-        return 0.0;
+        return -1;
     for (size_t j = 0; j < m; j++)
         if (gsl_matrix_get(w->J, j, j) == 0.0)
-            return 0.0;
+            return -1;
+    return 0;
+}
+
+/* Inverse iteration on the factors left by factor_unscaled. */
+static double slowest_from_factors(gm_hcs_workspace *w)
+{
+    size_t m = w->m;
     gsl_vector_view v = gsl_vector_view_array(w->delta, m);
     for (size_t j = 0; j < m; j++)
         w->delta[j] = 1.0 + 0.1 * (double)j / (double)m;
@@ -847,10 +857,11 @@ static int linearise_quad(gm_hcs_workspace *w)
  * x* - x = -J^-1 (F(x) + e) to first order, with e the rounding of the
  * rates and of the pair constants, |e_j| <= c u (terms of xi_j + terms of
  * xi_0), so |x* - x| <= |J^-1| (|F| + c u terms).  u is the unit roundoff of
- * the residuals' precision.  J (row-scaled) must be in w->J, F and scale
- * current; w->J is destroyed.  Writes v into w->delta; returns max v, or
- * INFINITY when J is singular. */
-static double error_bound(gm_hcs_workspace *w, double u)
+ * the residuals' precision.  F and scale current; w->J holds either the
+ * row-scaled J (factored = 0: factored here, in place) or the LU factors of
+ * the unscaled J (factored = 1, from factor_unscaled).  Writes v into
+ * w->delta; returns max v, or INFINITY when J is singular. */
+static double error_bound(gm_hcs_workspace *w, double u, int factored)
 {
     size_t m = w->m;
     double c = (32.0 + (double)w->n) * u;
@@ -858,13 +869,15 @@ static double error_bound(gm_hcs_workspace *w, double u)
     for (size_t j = 0; j < m; j++) {
         size_t k = w->var_species[j];
         double e = w->var_rot[j] ? w->emag_rot[k] : w->emag_tr[k];
-        r[j] = fabs(w->F[j]) / w->scale[j] + c * (e + w->emag_tr[0]) / w->scale[j];
+        r[j] = fabs(w->F[j]) + c * (e + w->emag_tr[0]);
+        if (!factored) /* w->J is row-scaled */
+            r[j] /= w->scale[j];
         v[j] = 0.0;
     }
     if (m == 0)
         return 0.0;
     int signum;
-    if (gsl_linalg_LU_decomp(w->J, w->perm, &signum) != 0)
+    if (!factored && gsl_linalg_LU_decomp(w->J, w->perm, &signum) != 0)
         return INFINITY;
     for (size_t j = 0; j < m; j++)
         if (gsl_matrix_get(w->J, j, j) == 0.0)
@@ -1019,12 +1032,13 @@ static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess
     int refined = 0;
     double e_T = 0, e_xi = 0, step = w->last_step;
     double refine_level = w->accuracy / REFINE_MARGIN;
-    if (conservative)
-        e_T = 0.0; /* equipartition, exactly */
-    else if (linearise(w, NULL) != GM_OK)
+    int factored = factor_unscaled(w) == 0;
+    if (conservative || w->m == 0)
+        e_T = 0.0; /* equipartition, exactly; or nothing to solve for */
+    else if (!factored)
         e_T = INFINITY;
     else
-        e_T = error_bound(w, u);
+        e_T = error_bound(w, u, 1);
     residual(w, w->x, w->F, w->scale, 1);
     double xi = w->xi_tr[0], cond = w->mag_tr[0] / fabs(w->xi_tr[0]);
     size_t xi_row = 0;
@@ -1041,6 +1055,8 @@ static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess
     if (!conservative)
         e_xi =
             rate_error(w, xi_row, xi, xi_row < n ? w->emag_tr[xi_row] : w->emag_rot[xi_row - n], u);
+    /* from the same factors (w->delta is free again) */
+    double relaxation = factored ? slowest_from_factors(w) : 0.0;
     if (!conservative && (!(e_T <= refine_level) || !(e_xi <= refine_level) || !(xi > 0))) {
         double q_step = refine_quad(w, deadline);
         if (q_step >= 0) {
@@ -1049,7 +1065,7 @@ static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess
             u = QUAD_ROUNDOFF;
             /* the rates and their bounds at the refined point; every rate
              * is a candidate, the best-bounded one is reported */
-            e_T = error_bound(w, u); /* destroys w->J, keeps jac_full */
+            e_T = error_bound(w, u, 0); /* destroys w->J, keeps jac_full */
             xi = (double)w->qx_tr[0];
             e_xi = rate_error(w, 0, xi, w->emag_tr[0], u);
             for (size_t j = 0; j < w->m; j++) {
@@ -1104,7 +1120,7 @@ static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess
                 : (refined ? e_xi : fmax(e_xi, cond * (8 * DBL_EPSILON + fmax(step, worst))));
         res->T_error = e_T;
         res->refined = refined;
-        res->relaxation_rate = slowest_rate(w);
+        res->relaxation_rate = relaxation;
     }
     return GM_OK;
 }

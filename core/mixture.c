@@ -201,6 +201,14 @@ static int derive(gm_mixture *mix, const double *g2_given, gm_error *err)
                 g2 = 1.0 / one_minus + mix->diameter[k] * mix->diameter[i] * M_PI * sum2 /
                                            (4.0 * sigma_red * one_minus * one_minus);
             }
+            /* the rates multiply two reduced masses (alpha^2 V): past 1e+-150
+             * that under- or overflows, and the mass unit must change */
+            if (!(m_red >= 1e-150 && m_red <= 1e150))
+                return gm_fail(err, GM_EDOMAIN, (int)k, "mass",
+                               "the reduced mass of species %zu and %zu is %.3g, outside "
+                               "[1e-150, 1e150] where products of masses stay in the double "
+                               "range; express the masses in a unit closer to them",
+                               k + 1, i + 1, m_red);
             mix->m_red[p] = m_red;
             mix->q_red[p] = q_red;
             mix->alpha[p] = m_red * (1.0 + mix->eps[p]);
