@@ -1083,6 +1083,14 @@ static int solve_at_scale(gm_hcs_workspace *w, double T1_tr, const double *guess
     if (conservative) {
         xi = 0.0;
         e_xi = 0.0;
+    } else if (!(e_T <= GM_HCS_ERROR_MAX && e_xi <= GM_HCS_ERROR_MAX)) {
+        /* the bound is first order: past a percent it no longer bounds
+         * anything, and the numbers would have no reliable digit */
+        return gm_fail(err, GM_ENUMERIC, -1, "",
+                       "the HCS is too ill-conditioned to compute here even in quadruple "
+                       "precision: the estimated relative error of the temperatures is %.2g "
+                       "and of the cooling rate %.2g",
+                       e_T, e_xi);
     } else if (!(xi > 0)) {
         return gm_fail(err, GM_ENOHCS, -1, "",
                        "the state of equal cooling rates has cooling rate %.3g <= 0: no "

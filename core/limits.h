@@ -34,6 +34,10 @@
  * temperature ratio runs away (e^700 is the edge of the double range). */
 #define GM_HCS_LOG_RATIO_MAX 650.0
 
+/* Largest error bound of an HCS solution that is still reported (hcs.c):
+ * the bound is a first-order one, meaningless past a few percent. */
+#define GM_HCS_ERROR_MAX 1e-2
+
 /* Default compute budget of one request, in seconds. */
 #define GM_DEFAULT_DEADLINE_SECONDS 10.0
 
