@@ -82,10 +82,14 @@ def request(species, eps, beta, times=None, **kw):
 # expected responses
 # --------------------------------------------------------------------------
 
-def expect_hcs(name, endpoint, req, extra_checks=None):
+def expect_hcs(name, endpoint, req, extra_checks=None, solver="ode", dps=None):
     mix = R.Mixture(req)
     T1 = req["species"][0].get("T_tr")
-    h = R.HCS(mix, T1=T1)
+    if dps is None:
+        h = R.HCS(mix, T1=T1, solver=solver)
+    else:
+        with mp.workdps(dps):
+            h = R.HCS(mix, T1=T1, solver=solver, dps=dps)
     times = times_of(req.get("times"))
     N = mix.N
     sps = []
@@ -309,6 +313,109 @@ def build():
         "given_smooth_2sp", ("msd",),
         request([sp(1, 1, 0.02, T_tr=2), sp(2, 1, 0.02, T_tr=0.5)], 0.9, -1,
                 times=[0.01, 1.0, 100.0, 1000.0], start="given", tolerance=1e-10))
+    cases += hard_cases()
+    return cases
+
+
+def hard_cases():
+    """Ill-conditioned and extreme HCS problems (solved by continuation at
+    50 to 90 digits, reference.hcs_ptc): near-elastic nearly smooth
+    particles, no cooling without rotation, tiny moments of inertia, scales
+    across the double range, a heavy rough tracer, an equilibrium given
+    start over a long time span."""
+    cases = []
+    b2 = [sp(1, 1, 0.01), sp(10, 2, 0.005, 0.3)]
+    long_times = [0.0, 1.0, 1e3, 1e6, 1e9, 1e12]
+    for eps, beta in ((1, -0.999999997), (0.999999999, -0.9999999), (1, -0.9999999),
+                      (1, -0.999999999), (0.999999, -0.999999999), (0.999999, -0.9999999997),
+                      (0.999999, -0.9999999999)):
+        cases.append(expect_hcs("hard_b2_eps%.10g_beta%.10g" % (eps, beta), "msd",
+                                request(b2, eps, beta, times=long_times), solver="ptc", dps=50))
+    # no cooling without rotation: q = 0 and eps = 1, any beta
+    cases.append(expect_hcs("hard_q0_eps1_beta0.3", "msd",
+                            request([sp(1, 1, 0.01, 0)], 1, 0.3, times=[0.0, 1.0, 1e6]),
+                            solver="ptc"))
+    cases.append(expect_hcs("hard_two_q0_eps1_beta0.3", "diffusion",
+                            request([sp(1, 1, 0.01, 0), sp(3, 1.5, 0.02, 0)], 1, 0.3,
+                                    times=[0.0, 1.0, 1e6]), solver="ptc"))
+    # tiny moments of inertia: rates of order q, no cancellation allowed
+    for q in (1e-20, 1e-30):
+        cases.append(expect_hcs("hard_q%g_and_0.4_eps0.5_beta1" % q, "msd",
+                                request([sp(1, 1, 0.01, q), sp(1, 1, 0.01, 0.4)], 0.5, 1,
+                                        times=[0.0, 1.0, 1e6, 1e21, 1e31]),
+                                solver="ptc", dps=50 + int(-math.log10(q)) * 2))
+    cases.append(expect_hcs("hard_one_q1e-20_eps1_beta0.5", "temperatures",
+                            request([sp(1, 1, 0.01, 1e-20)], 1, 0.5), solver="ptc", dps=90))
+    cases.append(expect_hcs("hard_one_q1e-20_eps1_beta1", "temperatures",
+                            request([sp(1, 1, 0.01, 1e-20)], 1, 1), solver="ptc", dps=90))
+    # scales across the double range
+    cases.append(expect_hcs("hard_diameter_1e-100", "msd",
+                            request([sp(1, 1e-100, 0.01)], 0.9, 0.5, times=[1.0, 1e100]),
+                            solver="ptc"))
+    cases.append(expect_hcs("hard_density_1e-155", "msd",
+                            request([sp(1, 1, 1e-155)], 0.9, 0.5, times=[1e-6, 1.0, 1e6]),
+                            solver="ptc"))
+    for T in (1e-220, 1e220):
+        cases.append(expect_hcs("hard_T_tr_%g" % T, "temperatures",
+                                request([sp(1, 1, 0.01, T_tr=T)], 0.9, 0.5), solver="ptc"))
+    # heavy rough tracer, nearly elastic
+    cases.append(expect_hcs("hard_tracer_m400", "msd",
+                            request([sp(1, 1, 0.01), sp(400, 7.368062997280773, 0, 0.4)],
+                                    0.99, 1, times=[0.0, 1.0, 1e4, 1e8]), solver="ptc"))
+    # a given start at equilibrium (eps = beta = 1, one temperature): no cooling
+    cases += expect_given_stationary(
+        "hard_b2_given_eps1_beta1", ("msd", "temperatures", "diffusion"),
+        request([sp(1, 1, 0.01, T_tr=1, T_rot=1), sp(10, 2, 0.005, 0.3, T_tr=1, T_rot=1)],
+                1, 1, times=[1.0, 1e6, 1e7, 1e12], start="given", tolerance=1e-10))
+    return cases
+
+
+def expect_given_stationary(name, endpoints, req):
+    """A given start at equilibrium of a mixture that conserves energy: the
+    temperatures stay, and the MSD is the no-cooling closed form.  Checked
+    against the ODE path (reference.GivenStart) up to t = 100 first."""
+    mix = R.Mixture(req)
+    T = mix.T_tr_given[0]
+    if not mix.no_cooling() or any(v != T for v in mix.T_tr_given) or \
+            any(mix.T_rot_given[k] != T for k in mix.rot_index):
+        raise RuntimeError("%s: not an equilibrium start" % name)
+    h = R.HCS(mix, T1=T)
+    with mp.workdps(30):
+        g = R.GivenStart(mix)
+        Ttr, Trot, _ = g.state(100)
+        drift = max(abs(v / T - 1) for v in Ttr + [Trot[k] for k in mix.rot_index])
+        if drift > mpf(10) ** -25:
+            raise RuntimeError("%s: the ODE path drifts from the start (%s)" % (name, drift))
+    times = times_of(req.get("times"))
+    cases = []
+    with mp.workdps(30):
+        sc = max(1 / v for v in h.tauv)
+    a = float(1e-12 * sc)
+    for endpoint in endpoints:
+        sps = []
+        for k in range(mix.N):
+            s = {"T_tr": fl(h.Ttr[k]), "T_rot": fl(h.Trot[k]), "cooling_rate_tr": 0.0,
+                 "cooling_rate_rot": None if h.Trot[k] is None else 0.0,
+                 "tau_v": fl(h.tauv[k]), "D": fl(h.D[k])}
+            if endpoint == "temperatures":
+                s["T_tr_series"] = [fl(h.Ttr[k])] * len(times)
+                s["T_rot_series"] = None if h.Trot[k] is None else [fl(h.Trot[k])] * len(times)
+            elif endpoint == "diffusion":
+                s["tau_v_series"] = [fl(h.tauv[k])] * len(times)
+                s["D_series"] = [fl(h.D[k])] * len(times)
+            else:
+                s["msd"] = [fl(h.msd(k, t)) for t in times]
+            sps.append(s)
+        exp = {"species": sps, "cooling_rate": None, "tau0": None, "times": times}
+        if endpoint == "msd":
+            exp["msd_total"] = [fl(h.msd_total(t)) for t in times]
+        rtol = {f: R_HCS for f in ("T_tr", "T_rot", "tau_v", "D", "T_tr_series",
+                                   "T_rot_series", "tau_v_series", "D_series")}
+        rtol.update({"msd": R_MSD, "msd_total": R_MSD, "times": 1e-14})
+        cases.append({"name": "%s_%s" % (name, endpoint), "endpoint": endpoint, "request": req,
+                      "expected": exp, "rtol": rtol,
+                      "atol": {"cooling_rate_tr": a, "cooling_rate_rot": a}})
+        log("%-34s N=%d (stationary given start)" % (cases[-1]["name"], mix.N))
     return cases
 
 
