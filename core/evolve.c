@@ -21,6 +21,7 @@
 
 #include "cooling.h"
 #include "limits.h"
+#include "msd.h"
 
 /* Gauss-Legendre points per quadrature panel of the MSD integral: 10 is
  * exact to round-off on panels of two kernel lengths; 6 leaves ~1e-12 there,
@@ -154,6 +155,7 @@ typedef struct pass {
     double *tauhat_max;                 /* length n */
     double *node_tauhat;                /* traj.count x n: tauhat_k at each stored node */
     long steps;
+    int stationary; /* 1: equilibrium reached at the last stored node, constant after it */
 } pass;
 
 static const gsl_odeiv2_step_type *step_type(gm_integrator which)
@@ -187,11 +189,32 @@ static double error_ratio(const pass *p, const double *y0, const double *y1, con
     return worst;
 }
 
-/* Integrates from t = 0 to t_end, storing every step. */
+/* 1 when y is equilibrium of a mixture that conserves energy: every
+ * temperature (translational and rotational) within `spread` of the same
+ * value in ln T.  The state then stays (to that accuracy) for ever. */
+static int at_equilibrium(const ode_model *m, const double *y, double spread)
+{
+    size_t nlog = m->n + m->nr;
+    double lo = y[0], hi = y[0];
+    for (size_t i = 1; i < nlog; i++) {
+        lo = fmin(lo, y[i]);
+        hi = fmax(hi, y[i]);
+    }
+    return hi - lo <= spread;
+}
+
+/* Integrates from t = 0 to t_end, storing every step.  A mixture that
+ * conserves energy relaxes to equilibrium and stays there; the explicit
+ * steppers would need steps of the (constant) relaxation time for ever
+ * after (and hold the temperatures' spread at the tolerance level by
+ * their own error control), so the integration stops once every ln T is
+ * within the local tolerance of the others and p->stationary is set: the
+ * rest is closed form (dense_state, run_pass). */
 static int integrate(pass *p, const double *y0, double t_end, double deadline, gm_error *err)
 {
     ode_model *m = p->model;
     size_t d = m->d;
+    int conserving = gm_mixture_conserves_energy(m->mix);
     double *y = p->ywork, *f = p->fout;
     memcpy(y, y0, d * sizeof *y);
     double *fcur = malloc(d * sizeof *fcur);
@@ -251,6 +274,10 @@ static int integrate(pass *p, const double *y0, double t_end, double deadline, g
                                  "the stored trajectory exceeded its memory budget at t = %g", t);
                 goto done;
             }
+            if (conserving && t < t_end && at_equilibrium(m, y, p->tol)) {
+                p->stationary = 1;
+                break;
+            }
             double grow = ratio > 0 ? 0.9 * pow(ratio, -1.0 / order) : 5.0;
             h *= fmin(5.0, fmax(1.0, grow));
         } else {
@@ -271,6 +298,10 @@ static int dense_state(pass *p, double t, double *out)
     size_t d = tr->d, lo = 0, hi = tr->count - 1;
     if (t >= tr->t[hi]) {
         memcpy(out, tr->y + hi * d, d * sizeof *out);
+        const ode_model *m = p->model;
+        if (p->stationary && m->with_msd) /* constant T: tau_k grows linearly */
+            for (size_t k = 0; k < m->n; k++)
+                out[m->n + m->nr + k] += (t - tr->t[hi]) * exp(0.5 * (out[k] - m->a0[k]));
         return 0;
     }
     while (hi - lo > 1) { /* t[lo] <= t < t[hi] */
@@ -376,8 +407,8 @@ static int grid_build(pass *p, msd_grid *g, const double *times, size_t nt, doub
     if (push_time(&bound, &len, &cap, tr->t[tr->count - 1]) != 0)
         goto nomem;
     for (size_t j = 0; j < nt; j++) /* every output time is a boundary */
-        if (push_time(&bound, &len, &cap, times[j]) != 0)
-            goto nomem;
+        if (times[j] <= tr->t[tr->count - 1] && push_time(&bound, &len, &cap, times[j]) != 0)
+            goto nomem; /* (past the stored trajectory: the stationary tail, run_pass) */
     qsort(bound, len, sizeof *bound, cmp_double);
     size_t u = 0;
     for (size_t i = 0; i < len; i++)
@@ -608,6 +639,16 @@ static int run_pass(ode_model *m, const gm_evolve_options *opts, double tol, int
         }
         if (m->with_msd)
             grid_msd(&grid, n, t, ybuf + n + nr, p.tauhat_max, window, vals + Q_MSD * per + j, nt);
+        double t_stat = p.traj.t[p.traj.count - 1];
+        if (m->with_msd && p.stationary && t > t_stat) {
+            /* equilibrium after t_stat: D and tau_v constant, so the rest of
+             * eq. R2 is 6 D tau_v f((t - t_stat)/tau_v), f(x) = x - 1 + e^-x */
+            for (size_t k = 0; k < n; k++) {
+                double tv = vals[Q_TAUV * per + k * nt + j];
+                vals[Q_MSD * per + k * nt + j] +=
+                    6.0 * m->D[k] * tv * gm_msd_kernel((t - t_stat) / tv);
+            }
+        }
     }
 done:
     free(ybuf);
