@@ -367,6 +367,12 @@ def hard_cases():
         "hard_b2_given_eps1_beta1", ("msd", "temperatures", "diffusion"),
         request([sp(1, 1, 0.01, T_tr=1, T_rot=1), sp(10, 2, 0.005, 0.3, T_tr=1, T_rot=1)],
                 1, 1, times=[1.0, 1e6, 1e7, 1e12], start="given", tolerance=1e-10))
+    # the same mixture started away from equilibrium: it relaxes (rate ~ 0.05)
+    # and then stays; t = 2000 is well inside the stationary stretch
+    cases += expect_given(
+        "hard_b2_given_eps1_beta1_relaxing", ("msd", "temperatures"),
+        request([sp(1, 1, 0.01, T_tr=1, T_rot=2), sp(10, 2, 0.005, 0.3, T_tr=3, T_rot=1)],
+                1, 1, times=[1.0, 100.0, 2000.0], start="given", tolerance=1e-10))
     return cases
 
 

@@ -169,6 +169,43 @@ static void test_no_cooling_without_rotation(void **state)
     }
 }
 
+/* A given start away from equilibrium in a mixture that conserves energy
+ * (eps = beta = 1): it relaxes to equipartition at the temperature that
+ * conserves the energy, sum n (T_tr + T_rot) / (2 sum n), and stays; any
+ * time span is answered (the explicit steppers alone would need steps of
+ * the relaxation time for ever), and past the relaxation the MSD grows by
+ * exactly 6 D (t2 - t1). */
+static void test_conserving_given_start_long_span(void **state)
+{
+    (void)state;
+    gm_scene *s = gm_scene_alloc(2, 3);
+    gm_mixture_set_species(s->mix, 0, 1, 1, 0.01, 0.4, NULL);
+    gm_mixture_set_species(s->mix, 1, 10, 2, 0.005, 0.3, NULL);
+    gm_mixture_set_restitution(s->mix, 1, 1, NULL);
+    s->start = GM_START_GIVEN;
+    s->T_tr0[0] = 1;
+    s->T_rot0[0] = 2;
+    s->T_tr0[1] = 3;
+    s->T_rot0[1] = 1;
+    s->want = GM_WANT_MSD | GM_WANT_TEMPERATURE_SERIES | GM_WANT_DIFFUSION_SERIES;
+    s->times[0] = 1e4;
+    s->times[1] = 1e7;
+    s->times[2] = 1e12;
+    gm_error e;
+    assert_int_equal(gm_scene_solve(s, &e), GM_OK);
+    double T_eq = (0.01 * (1 + 2) + 0.005 * (3 + 1)) / (2 * 0.015);
+    for (size_t k = 0; k < 2; k++) {
+        for (size_t j = 0; j < 3; j++) {
+            assert_rel(s->T_tr_series[k * 3 + j], T_eq, 1e-10);
+            assert_rel(s->T_rot_series[k * 3 + j], T_eq, 1e-10);
+        }
+        double D = s->D_series[k * 3 + 2];
+        assert_rel(s->msd[k * 3 + 2] - s->msd[k * 3 + 1], 6 * D * (1e12 - 1e7), 1e-10);
+    }
+    assert_true(s->error_estimate < s->tolerance);
+    gm_scene_free(s);
+}
+
 /* 100 species through the scene, with MSD at 0 and 1e300. */
 static void test_hundred_species_scene(void **state)
 {
@@ -250,7 +287,8 @@ int main(void)
         cmocka_unit_test(test_extreme_mass_ratios),   cmocka_unit_test(test_density_span),
         cmocka_unit_test(test_restitution_extremes),  cmocka_unit_test(test_packing_limits),
         cmocka_unit_test(test_hundred_species_scene),
-        cmocka_unit_test(test_no_cooling_without_rotation), cmocka_unit_test(test_parameter_scan),
+        cmocka_unit_test(test_no_cooling_without_rotation),
+        cmocka_unit_test(test_conserving_given_start_long_span), cmocka_unit_test(test_parameter_scan),
     };
     return cmocka_run_group_tests_name("hard cases", tests, NULL, NULL);
 }
