@@ -6,9 +6,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* 4 sqrt(2 pi) / 3 and pi to 40 digits */
-#define NU_PREFACTOR_Q 3.342171032841334003221020379748060337343Q
-#define PI_Q 3.141592653589793238462643383279502884197Q
+/* pi as the sum of three doubles (159 bits; exact in __float128 to its
+ * rounding), written without the Q suffix so that every C tool reads it */
+static gm_quad pi_q(void)
+{
+    return (gm_quad)0x1.921fb54442d18p+1 + (gm_quad)0x1.1a62633145c07p-53 +
+           (gm_quad)-0x1.f1976b7ed8fbcp-109;
+}
 
 static inline gm_quad fabsq_(gm_quad v) { return v < 0 ? -v : v; }
 
@@ -31,8 +35,8 @@ gm_quad gm_quad_sqrt(gm_quad v)
     if (!(v > 0))
         return 0;
     gm_quad s = (gm_quad)sqrt((double)v);
-    s = 0.5Q * (s + v / s); /* each Newton step doubles the bits: 53 -> 106 -> 113 */
-    s = 0.5Q * (s + v / s);
+    s = (s + v / s) / 2; /* each Newton step doubles the bits: 53 -> 106 -> 113 */
+    s = (s + v / s) / 2;
     return s;
 }
 
@@ -67,7 +71,8 @@ gm_quad_pairs *gm_quad_pairs_alloc(const gm_mixture *mix, int exact_g2)
         sum2 += (gm_quad)mix->density[j] * d * d;
         sum3 += (gm_quad)mix->density[j] * d * d * d;
     }
-    gm_quad phi = PI_Q / 6 * sum3, one_minus = 1 - phi;
+    gm_quad pi = pi_q(), phi = pi / 6 * sum3, one_minus = 1 - phi;
+    gm_quad nu_prefactor = 4 * gm_quad_sqrt(2 * pi) / 3; /* nu = this n_i sigma^2 g2 sqrt(V) */
     for (size_t k = 0; k < n; k++) {
         for (size_t i = 0; i < n; i++) {
             size_t p = k * n + i;
@@ -88,9 +93,9 @@ gm_quad_pairs *gm_quad_pairs_alloc(const gm_mixture *mix, int exact_g2)
             if (exact_g2)
                 g2 = mix->pair_correlation == GM_G2_DILUTE
                          ? 1
-                         : 1 / one_minus + (gm_quad)mix->diameter[k] * mix->diameter[i] * PI_Q *
+                         : 1 / one_minus + (gm_quad)mix->diameter[k] * mix->diameter[i] * pi *
                                                sum2 / (4 * sig * one_minus * one_minus);
-            c->nu_coef = NU_PREFACTOR_Q * mix->density[i] * sig * sig * g2;
+            c->nu_coef = nu_prefactor * mix->density[i] * sig * sig * g2;
             c->one_m_eps = 1 - eps;
             c->one_m_beta = 1 - beta;
             c->one_p_beta = 1 + beta;
