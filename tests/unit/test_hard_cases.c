@@ -77,7 +77,10 @@ static void test_extreme_mass_ratios(void **state)
             assert_true(isfinite(s->T_tr_series[p]));
         }
         assert_true(s->msd[0] == 0.0 && s->msd[3] == 0.0);
-        assert_true(s->error_estimate < 1e-12);
+        /* the estimate includes the condition of the problem (a bound,
+         * 1.7e-12 here): it must stay under the tolerance, no warning */
+        assert_true(s->error_estimate < s->tolerance);
+        assert_int_equal(s->n_warnings, 0);
         gm_scene_free(s);
     }
 }
@@ -128,9 +131,79 @@ static void test_packing_limits(void **state)
     gm_mixture_set_species(s->mix, 0, 1, 1, 1.0001 * n_at_phi1, 0.4, NULL);
     gm_error e;
     assert_int_equal(gm_scene_solve(s, &e), GM_EDOMAIN);
+    /* under the dilute model g2 = 1 does not diverge: the reason is the
+     * impossible packing */
+    gm_mixture_set_pair_correlation(s->mix, GM_G2_DILUTE);
+    assert_int_equal(gm_scene_solve(s, &e), GM_EDOMAIN);
+    assert_non_null(strstr(e.message, "not a valid packing"));
+    assert_null(strstr(e.message, "diverges"));
+    gm_mixture_set_pair_correlation(s->mix, GM_G2_PY);
     gm_mixture_set_species(s->mix, 0, 1, 1, 1e-12, 0.4, NULL);
     assert_hcs_ok(s, 1e-13);
     assert_int_equal((int)s->n_warnings, 0);
+    gm_scene_free(s);
+}
+
+/* eps = 1 with no species that rotates (q = 0): no collision dissipates,
+ * whatever beta, so there is no cooling (as for eps = 1, beta = +-1). */
+static void test_no_cooling_without_rotation(void **state)
+{
+    (void)state;
+    for (size_t n = 1; n <= 2; n++) {
+        gm_scene *s = gm_scene_alloc(n, 2);
+        for (size_t k = 0; k < n; k++)
+            gm_mixture_set_species(s->mix, k, 1.0 + 2.0 * (double)k, 1.0, 0.01, 0.0, NULL);
+        gm_mixture_set_restitution(s->mix, 1.0, 0.3, NULL);
+        s->want = GM_WANT_MSD;
+        s->times[0] = 1.0;
+        s->times[1] = 1e6;
+        gm_error e;
+        assert_int_equal(gm_scene_solve(s, &e), GM_OK);
+        assert_true(s->cooling_rate == 0.0 && !isfinite(s->tau0)); /* rendered null */
+        for (size_t k = 0; k < n; k++) {
+            assert_true(s->T_tr[k] == 1.0 && isnan(s->T_rot[k]));
+            /* no cooling: 6 D t - 6 D tau_v (1 - e^-t/tau_v) */
+            double t = 1e6, D = s->D[k], tv = s->tau_v[k];
+            assert_rel(s->msd[k * 2 + 1], 6 * D * t - 6 * D * tv * (1 - exp(-t / tv)), 1e-14);
+        }
+        gm_scene_free(s);
+    }
+}
+
+/* A given start away from equilibrium in a mixture that conserves energy
+ * (eps = beta = 1): it relaxes to equipartition at the temperature that
+ * conserves the energy, sum n (T_tr + T_rot) / (2 sum n), and stays; any
+ * time span is answered (the explicit steppers alone would need steps of
+ * the relaxation time for ever), and past the relaxation the MSD grows by
+ * exactly 6 D (t2 - t1). */
+static void test_conserving_given_start_long_span(void **state)
+{
+    (void)state;
+    gm_scene *s = gm_scene_alloc(2, 3);
+    gm_mixture_set_species(s->mix, 0, 1, 1, 0.01, 0.4, NULL);
+    gm_mixture_set_species(s->mix, 1, 10, 2, 0.005, 0.3, NULL);
+    gm_mixture_set_restitution(s->mix, 1, 1, NULL);
+    s->start = GM_START_GIVEN;
+    s->T_tr0[0] = 1;
+    s->T_rot0[0] = 2;
+    s->T_tr0[1] = 3;
+    s->T_rot0[1] = 1;
+    s->want = GM_WANT_MSD | GM_WANT_TEMPERATURE_SERIES | GM_WANT_DIFFUSION_SERIES;
+    s->times[0] = 1e4;
+    s->times[1] = 1e7;
+    s->times[2] = 1e12;
+    gm_error e;
+    assert_int_equal(gm_scene_solve(s, &e), GM_OK);
+    double T_eq = (0.01 * (1 + 2) + 0.005 * (3 + 1)) / (2 * 0.015);
+    for (size_t k = 0; k < 2; k++) {
+        for (size_t j = 0; j < 3; j++) {
+            assert_rel(s->T_tr_series[k * 3 + j], T_eq, 1e-10);
+            assert_rel(s->T_rot_series[k * 3 + j], T_eq, 1e-10);
+        }
+        double D = s->D_series[k * 3 + 2];
+        assert_rel(s->msd[k * 3 + 2] - s->msd[k * 3 + 1], 6 * D * (1e12 - 1e7), 1e-10);
+    }
+    assert_true(s->error_estimate < s->tolerance);
     gm_scene_free(s);
 }
 
@@ -214,7 +287,9 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_extreme_mass_ratios),   cmocka_unit_test(test_density_span),
         cmocka_unit_test(test_restitution_extremes),  cmocka_unit_test(test_packing_limits),
-        cmocka_unit_test(test_hundred_species_scene), cmocka_unit_test(test_parameter_scan),
+        cmocka_unit_test(test_hundred_species_scene),
+        cmocka_unit_test(test_no_cooling_without_rotation),
+        cmocka_unit_test(test_conserving_given_start_long_span), cmocka_unit_test(test_parameter_scan),
     };
     return cmocka_run_group_tests_name("hard cases", tests, NULL, NULL);
 }
