@@ -6,8 +6,10 @@
 A few hundred HCS requests drawn (fixed seed) from the regions where double
 precision struggles: near-elastic nearly smooth particles (1 - eps and
 1 + beta down to 1e-10), tiny and zero moments of inertia, lengths,
-densities, masses and temperatures across the double range, and heavy
-rough tracers.  Each is solved by pseudo-transient continuation at 50+
+densities, masses and temperatures across the double range, heavy rough
+tracers, nearly elastic rough particles (1 - eps, 1 - beta down to 1e-14),
+5 to 12 nearly smooth species, and combinations (a heavy tracer or a mass
+ratio with nearly smooth particles or a tiny moment of inertia).  Each is solved by pseudo-transient continuation at 50+
 digits (reference.hcs_ptc); every tenth again at 25 more digits, which must
 agree to 1e-30.  The check (compare.py scan) requires an answer for every
 case and meta.error_estimate >= the true relative error of every number.
@@ -46,7 +48,9 @@ def fl(x):
 
 
 def g(v):
-    """A double with 6 significant digits (a number a user might type)."""
+    """A double with 6 significant digits (a number a user might type).
+    Restitution near +-1 is drawn as 1 - g(d) or -1 + g(d), so that the
+    deficit d keeps its digits."""
     return float("%.6g" % v)
 
 
@@ -64,8 +68,8 @@ def near_smooth(rng):
     sp = [species(1, 1, log_uniform(rng, -3, -1.7), g(rng.uniform(0.05, 0.66))),
           species(log_uniform(rng, 0, 2), log_uniform(rng, -0.2, 0.4),
                   log_uniform(rng, -3, -2), g(rng.uniform(0.05, 0.66)))]
-    eps = 1.0 if rng.random() < 0.35 else g(1 - log_uniform(rng, -10, -3))
-    beta = g(-1 + log_uniform(rng, -10, -2))
+    eps = 1.0 if rng.random() < 0.35 else 1 - g(log_uniform(rng, -10, -3))
+    beta = -1 + g(log_uniform(rng, -10, -2))
     return sp, eps, beta
 
 
@@ -129,9 +133,46 @@ def tracer(rng):
     return sp, eps, beta
 
 
+def near_elastic_rough(rng):
+    """eps and beta both close to 1: the cooling is a small difference."""
+    sp = [species(1, 1, log_uniform(rng, -3, -1.7), g(rng.uniform(0.05, 0.66))),
+          species(log_uniform(rng, -1, 2), log_uniform(rng, -0.2, 0.4),
+                  log_uniform(rng, -3, -2), g(rng.uniform(0.05, 0.66)))]
+    eps = 1.0 if rng.random() < 0.3 else 1 - g(log_uniform(rng, -14, -4))
+    beta = 1.0 if (eps != 1.0 and rng.random() < 0.3) else 1 - g(log_uniform(rng, -14, -4))
+    return sp, eps, beta
+
+
+def many_near_smooth(rng):
+    """5 to 12 species, nearly smooth, nearly elastic."""
+    n = rng.randint(5, 12)
+    sp = [species(1 if k == 0 else log_uniform(rng, -1, 1.5),
+                  1 if k == 0 else log_uniform(rng, -0.2, 0.3),
+                  log_uniform(rng, -3.5, -2.5), g(rng.uniform(0.05, 0.66))) for k in range(n)]
+    eps = 1.0 if rng.random() < 0.4 else 1 - g(log_uniform(rng, -9, -3))
+    beta = -1 + g(log_uniform(rng, -10, -3))
+    return sp, eps, beta
+
+
+def combined(rng):
+    """Two hard features at once: a heavy tracer or a mass ratio with
+    nearly smooth particles or a tiny moment of inertia."""
+    m = log_uniform(rng, 1, 5)
+    q = g(log_uniform(rng, -25, -8)) if rng.random() < 0.5 else g(rng.uniform(0.1, 0.6))
+    tracer_density = 0 if rng.random() < 0.5 else log_uniform(rng, -6, -3)
+    sp = [species(1, 1, log_uniform(rng, -3, -1.7), 0.4),
+          species(m, m ** (1 / 3), tracer_density, q)]
+    if rng.random() < 0.5:
+        sp.reverse()
+    eps = g(rng.uniform(0.7, 1.0)) if rng.random() < 0.7 else 1.0
+    beta = -1 + g(log_uniform(rng, -9, -2)) if rng.random() < 0.6 else g(rng.uniform(-0.5, 1))
+    return sp, eps, beta
+
+
 CATEGORIES = (("near_smooth", near_smooth, 90), ("tiny_inertia", tiny_inertia, 60),
               ("zero_inertia", zero_inertia, 40), ("extreme_scales", extreme_scales, 60),
-              ("tracer", tracer, 60))
+              ("tracer", tracer, 60), ("near_elastic_rough", near_elastic_rough, 30),
+              ("many_near_smooth", many_near_smooth, 15), ("combined", combined, 40))
 
 
 def solve(req, dps):
