@@ -848,9 +848,9 @@ static int linearise_quad(gm_hcs_workspace *w)
     return 0;
 }
 
-/* Above this many unknowns the error bound uses sampled columns of J^-1
- * instead of the whole inverse (O(m^3)). */
-#define EXACT_BOUND_MAX 160
+/* Above this many unknowns |J^-1| comes from the explicit inverse rather
+ * than from one solve per column (same numbers, less time). */
+#define INVERSE_MIN 48
 
 /* Componentwise bound v on the error of ln T at the current point, from
  * the condition of the problem: the exact solution x* satisfies
@@ -886,7 +886,19 @@ static double error_bound(gm_hcs_workspace *w, double u, int factored)
     if (col == NULL)
         return INFINITY;
     gsl_vector_view cv = gsl_vector_view_array(col, m);
-    if (m <= EXACT_BOUND_MAX) {
+    /* |J^-1| exactly: from the explicit inverse (triangular inversions,
+     * level-3 work) when it is large enough to pay off, else column by
+     * column from the factors (which must survive for the caller) */
+    gsl_matrix *inv = m > INVERSE_MIN ? gsl_matrix_alloc(m, m) : NULL;
+    if (inv != NULL && gsl_matrix_memcpy(inv, w->J) == 0 && gsl_linalg_LU_invx(inv, w->perm) == 0) {
+        for (size_t i = 0; i < m; i++) {
+            const double *row = gsl_matrix_const_ptr(inv, i, 0);
+            double sum = 0;
+            for (size_t l = 0; l < m; l++)
+                sum += fabs(row[l]) * r[l];
+            v[i] = sum;
+        }
+    } else {
         for (size_t l = 0; l < m; l++) { /* column l of J^-1, weighted by r_l */
             memset(col, 0, m * sizeof *col);
             col[l] = 1.0;
@@ -894,20 +906,9 @@ static double error_bound(gm_hcs_workspace *w, double u, int factored)
             for (size_t i = 0; i < m; i++)
                 v[i] += fabs(col[i]) * r[l];
         }
-    } else {
-        /* J^-1 (s r) for 8 sign patterns s, times 4: an estimate, not a
-         * bound (documented in hcs.h). */
-        unsigned long seed = 12345;
-        for (int t = 0; t < 8; t++) {
-            for (size_t l = 0; l < m; l++) {
-                seed = seed * 6364136223846793005UL + 1442695040888963407UL;
-                col[l] = (seed >> 63) ? r[l] : -r[l];
-            }
-            gsl_linalg_LU_svx(w->J, w->perm, &cv.vector);
-            for (size_t i = 0; i < m; i++)
-                v[i] = fmax(v[i], 4.0 * fabs(col[i]));
-        }
     }
+    if (inv != NULL)
+        gsl_matrix_free(inv);
     free(col);
     double big = 0;
     for (size_t i = 0; i < m; i++)

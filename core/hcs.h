@@ -74,7 +74,7 @@ int gm_hcs_test(const gm_hcs_workspace *w);
  * |J^-1| (|F| + c u terms) with J the Jacobian of the residuals, u the unit
  * roundoff and "terms" the magnitudes of the rates' terms (rounding of the
  * rates and of the pair constants); that bounds the error of ln T (to first
- * order; with more than 160 unknowns it is estimated from sampled columns).
+ * order; |J^-1| exactly, from the factors of J).
  * The cooling rate's bound adds |d xi / d ln T| times it.  When either
  * exceeds an eighth of the accuracy asked for, Newton steps with quadruple-precision residuals
  * (cooling_quad.h) refine the temperatures and the bound is taken again at
