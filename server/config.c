@@ -2,6 +2,7 @@
  * and then from the command line (see config.h). */
 #include "server/config.h"
 
+#include <arpa/inet.h>
 #include <errno.h>
 #include <math.h>
 #include <stddef.h>
@@ -20,6 +21,7 @@ typedef enum {
     OPT_SECONDS,
     OPT_BOOL,
     OPT_CORS,
+    OPT_HOSTS,
     OPT_PATH
 } opt_kind;
 
@@ -66,6 +68,10 @@ static const opt_def opts[] = {
      "SECONDS", "longest time to send a request head, and then its body (default 30; 0: none)"},
     {"cors-origin", "GRANMIXD_CORS_ORIGINS", OPT_CORS, OFF(cors), 0, 0, "ORIGIN",
      "allow this origin (repeatable, or a comma list; * for any); default: none"},
+    {"allowed-host", "GRANMIXD_ALLOWED_HOSTS", OPT_HOSTS, OFF(hosts), 0, 0, "HOST",
+     "also serve requests whose Host is HOST[:PORT] (repeatable, or a comma list; .domain for\n"
+     "      every name under it; * for any); default: loopback names and addresses only.\n"
+     "      Behind a reverse proxy: the name clients use, or what the proxy sends"},
     {"access-log", "GRANMIXD_ACCESS_LOG", OPT_BOOL, OFF(access_log), 0, 1, "on|off",
      "one JSON line per request on stderr (default on)"},
     {"token-file", "GRANMIXD_TOKEN_FILE", OPT_PATH, OFF(token_file), 0, 0, "FILE",
@@ -178,6 +184,10 @@ static int opt_set(gm_config *cfg, const opt_def *o, const char *value, const ch
         if (gm_cors_add((gm_cors *)(void *)field, value, &why) == 0)
             return 0;
         break;
+    case OPT_HOSTS:
+        if (gm_hosts_add((gm_hosts *)(void *)field, value, &why) == 0)
+            return 0;
+        break;
     case OPT_BOOL:
         if (!strcasecmp(value, "on") || !strcasecmp(value, "1") || !strcasecmp(value, "true") ||
             !strcasecmp(value, "yes")) {
@@ -236,6 +246,25 @@ static const opt_def *opt_find(const char *name, size_t n)
     return NULL;
 }
 
+/* A request that names the server by the numeric address it listens on
+ * cannot come from DNS rebinding (that needs a name): allow it. */
+static void allow_bind_address(gm_config *cfg)
+{
+    unsigned char a[16];
+    char entry[sizeof cfg->bind + 2];
+    const char *why;
+    if (inet_pton(AF_INET, cfg->bind, a) == 1) {
+        if (strcmp(cfg->bind, "0.0.0.0") != 0)
+            gm_hosts_add(&cfg->hosts, cfg->bind, &why);
+    } else if (inet_pton(AF_INET6, cfg->bind, a) == 1) {
+        static const unsigned char any[16] = {0};
+        if (memcmp(a, any, sizeof any) != 0) {
+            snprintf(entry, sizeof entry, "[%s]", cfg->bind);
+            gm_hosts_add(&cfg->hosts, entry, &why);
+        }
+    }
+}
+
 int gm_config_load(gm_config *cfg, int argc, char **argv)
 {
     config_defaults(cfg);
@@ -246,7 +275,7 @@ int gm_config_load(gm_config *cfg, int argc, char **argv)
             return -1;
     }
 
-    int cors_from_flags = 0;
+    int cors_from_flags = 0, hosts_from_flags = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -287,10 +316,19 @@ int gm_config_load(gm_config *cfg, int argc, char **argv)
             gm_cors_free(&cfg->cors);
             cors_from_flags = 1;
         }
+        if (o->kind == OPT_HOSTS && !hosts_from_flags) {
+            gm_hosts_free(&cfg->hosts);
+            hosts_from_flags = 1;
+        }
         if (opt_set(cfg, o, value, "option") != 0)
             return -1;
     }
+    allow_bind_address(cfg);
     return 0;
 }
 
-void gm_config_free(gm_config *cfg) { gm_cors_free(&cfg->cors); }
+void gm_config_free(gm_config *cfg)
+{
+    gm_cors_free(&cfg->cors);
+    gm_hosts_free(&cfg->hosts);
+}

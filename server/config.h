@@ -8,6 +8,7 @@
 
 #include "server/auth.h"
 #include "server/cors.h"
+#include "server/hosts.h"
 
 typedef struct gm_config {
     char bind[256];              /* numeric address or host name to listen on */
@@ -26,6 +27,7 @@ typedef struct gm_config {
     double request_seconds;      /* deadline of a request's head, then body (server/guard.h) */
     int access_log;              /* 1: one JSON line per request on stderr */
     gm_cors cors;                /* allowed origins; none: CORS off */
+    gm_hosts hosts;              /* Host values served besides loopback (server/hosts.h) */
     char token_file[4096];       /* --token-file; "" for none */
     gm_auth auth;                /* bearer token; loaded by main (server/auth.h) */
 } gm_config;

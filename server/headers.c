@@ -122,12 +122,10 @@ static int span_is(const char *s, size_t n, const char *lit)
 int gm_headers_json_content_type(const char *content_type)
 {
     if (content_type == NULL)
-        return 1;
+        return 0;
     size_t n = strcspn(content_type, ";");
     const char *s = trim(content_type, &n);
-    if (n == 0)
-        return 1;
-    if (span_is(s, n, "application/json") || span_is(s, n, "application/x-www-form-urlencoded"))
+    if (span_is(s, n, "application/json"))
         return 1;
     /* application/<subtype>+json: a structured-syntax suffix (RFC 6839). */
     return n > 17 && strncasecmp(s, "application/", 12) == 0 &&

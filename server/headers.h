@@ -25,10 +25,14 @@ typedef struct gm_framing {
  * request is answered 400 and its connection closed. */
 int gm_headers_framing(struct MHD_Connection *conn, gm_framing *f, const char **why);
 
-/* 1 when a POST body of this Content-Type is read as JSON: absent or empty,
- * application/json, application/<anything>+json, and
- * application/x-www-form-urlencoded (what `curl -d` sends).  Parameters
- * (";charset=utf-8") are ignored. */
+/* 1 when a POST body of this Content-Type is read as JSON:
+ * application/json and application/<anything>+json, parameters
+ * (";charset=utf-8") ignored.  Nothing else, not even an absent or empty
+ * Content-Type: a web page can make a browser send a cross-site POST
+ * without asking the server first (a CORS "simple request") only with
+ * text/plain, a form type or none, so refusing those keeps other sites
+ * from running computations here.  (`curl -d` sends a form type: add
+ * -H 'Content-Type: application/json'.) */
 int gm_headers_json_content_type(const char *content_type);
 
 typedef enum {

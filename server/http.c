@@ -221,6 +221,16 @@ static int request_head(gm_request *rq, const gm_framing *f)
         return gm_respond_problem(rq, MHD_HTTP_SERVICE_UNAVAILABLE, "overloaded",
                                   "Server overloaded", detail, retry_after);
     }
+    /* The Host must be one of ours (server/hosts.h): DNS rebinding. */
+    const char *host = MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_HOST);
+    if (!gm_hosts_allowed(&cfg->hosts, host)) {
+        rq->close_after = 1;
+        return gm_respond_problem(
+            rq, MHD_HTTP_MISDIRECTED_REQUEST, "misdirected-request", "Misdirected request",
+            "This server does not answer to that Host name; it serves loopback names and "
+            "addresses and the hosts given with --allowed-host.",
+            NULL);
+    }
     /* An answer given before a body is read leaves the connection unusable. */
     if (framing.chunked || (framing.has_length && framing.length > 0))
         rq->close_after = 1;
@@ -266,13 +276,16 @@ static int request_head(gm_request *rq, const gm_framing *f)
     rq->format = chosen == GM_ACCEPT_CSV      ? GM_FORMAT_CSV
                  : chosen == GM_ACCEPT_NDJSON ? GM_FORMAT_NDJSON
                                               : GM_FORMAT_JSON;
-    if (!gm_headers_json_content_type(framing.content_type)) {
+    /* A body must say it is JSON (server/headers.h: cross-site requests);
+     * a POST without one is the API's to refuse (400, empty body). */
+    int has_body = framing.chunked || (framing.has_length && framing.length > 0);
+    if (has_body && !gm_headers_json_content_type(framing.content_type)) {
         static const gm_header accept_post[] = {{"Accept-Post", "application/json"}, {NULL, NULL}};
         return gm_respond_problem(
             rq, MHD_HTTP_UNSUPPORTED_MEDIA_TYPE, "unsupported-media-type", "Unsupported media type",
-            "The body must be JSON: send Content-Type application/json (also accepted: "
-            "application/*+json, application/x-www-form-urlencoded as curl -d sends it, or "
-            "none).",
+            "The body must be JSON, sent with Content-Type application/json (or "
+            "application/*+json); with curl add -H 'Content-Type: application/json', since "
+            "-d sends a form type.",
             accept_post);
     }
     if (framing.has_length && framing.length > cfg->max_body) {

@@ -103,9 +103,9 @@ class Attacker:
             self.connected += 1
             try:
                 if self.kind == 'trickle':
-                    s.send(b'GET /healthz HTTP/1.1\r\nHost: x\r\nX-Slow: ')
+                    s.send(b'GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: ')
                 elif self.kind == 'slowbody':
-                    s.send(b'POST /v1/msd HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n'
+                    s.send(b'POST /v1/msd HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n'
                            b'Content-Length: 100000\r\n\r\n[')
             except OSError:
                 pass
@@ -266,25 +266,27 @@ def exchange(port, data, wait=3.0, then=None):
 
 def limits(port):
     res = {}
-    line, t, _, closed = exchange(port, b'GET /' + b'a' * 200000 + b' HTTP/1.1\r\nHost: x\r\n\r\n')
+    line, t, _, closed = exchange(port, b'GET /' + b'a' * 200000 + b' HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n')
     res['long_request_line'] = {'status': line, 'closed': closed}
     many = b''.join(b'X-H%d: v\r\n' % i for i in range(20000))
-    line, t, _, closed = exchange(port, b'GET /healthz HTTP/1.1\r\nHost: x\r\n' + many + b'\r\n')
+    line, t, _, closed = exchange(port, b'GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n' + many + b'\r\n')
     res['many_headers'] = {'status': line, 'closed': closed}
     line, t, out, closed = exchange(
-        port, b'POST /v1/msd HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n'
+        port, b'POST /v1/msd HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n'
         b'Content-Length: 5000000\r\n\r\n')
     res['length_over_limit'] = {'status': line, 'seconds': t, 'closed': closed,
                                 'problem': b'/problems/payload-too-large' in out}
     line, t, out, closed = exchange(
-        port, b'POST /v1/msd HTTP/1.1\r\nHost: x\r\nContent-Length: 18446744073709551616\r\n\r\n')
+        port, b'POST /v1/msd HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 18446744073709551616\r\n\r\n')
     res['length_absurd'] = {'status': line, 'closed': closed}
     line, t, out, closed = exchange(
-        port, b'POST /v1/msd HTTP/1.1\r\nHost: x\r\nExpect: 100-continue\r\n'
+        port, b'POST /v1/msd HTTP/1.1\r\nHost: 127.0.0.1\r\nExpect: 100-continue\r\n'
+        b'Content-Type: application/json\r\n'
         b'Content-Length: 5000000\r\n\r\n')
     res['expect_over_limit'] = {'status': line, 'seconds': t, 'closed': closed}
     chunk = b'%x\r\n' % 65536 + b' ' * 65536 + b'\r\n'
-    data = (b'POST /v1/msd HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n\r\n' +
+    data = (b'POST /v1/msd HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n'
+            b'Transfer-Encoding: chunked\r\n\r\n' +
             chunk * 70 + b'0\r\n\r\n')
     line, t, out, closed = exchange(port, data, wait=5)
     res['chunked_over_limit'] = {'status': line, 'closed': closed,

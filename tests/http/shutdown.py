@@ -26,7 +26,7 @@ def main() -> int:
     refused = 0
     try:
         t = socket.create_connection(('127.0.0.1', port), timeout=1)
-        t.sendall(b'GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n')
+        t.sendall(b'GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n')
         t.settimeout(1)
         refused = 1 if not t.recv(100) else 0
         t.close()

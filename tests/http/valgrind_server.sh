@@ -36,18 +36,18 @@ c "$U/openapi.json"
 c "$U/"
 curl -s -m 10 "$U/v1/example" >"$tmp/example.json"
 for ep in temperatures diffusion msd; do
-    c --data-binary @"$tmp/example.json" "$U/v1/$ep"
-    c -H 'Accept: text/csv' --data-binary @"$root/tests/cases/given_start.json" "$U/v1/$ep"
+    c -H 'Content-Type: application/json' --data-binary @"$tmp/example.json" "$U/v1/$ep"
+    c -H 'Accept: text/csv' -H 'Content-Type: application/json' --data-binary @"$root/tests/cases/given_start.json" "$U/v1/$ep"
 done
 "$PY" -c "
 import json, sys
 d = json.load(open(sys.argv[1]))
 print(json.dumps(d['fig4_holdback']['sweep']))" "$root/tests/sweep/cases.json" >"$tmp/sweep.json"
-c --data-binary @"$tmp/sweep.json" "$U/v1/sweep"
-c -H 'Accept: application/x-ndjson' --data-binary @"$tmp/sweep.json" "$U/v1/sweep"
+c -H 'Content-Type: application/json' --data-binary @"$tmp/sweep.json" "$U/v1/sweep"
+c -H 'Accept: application/x-ndjson' -H 'Content-Type: application/json' --data-binary @"$tmp/sweep.json" "$U/v1/sweep"
 printf '{"species":[{"mass":1,"diameter":1,"density":0.01}],"restitution":{"normal":0.8,"tangential":0.4},"times":[0,1],"simulation":{"particles":200,"replicas":2}}' >"$tmp/sim.json"
-c --data-binary @"$tmp/sim.json" "$U/v1/simulate"
-c -d '{"species": [' "$U/v1/msd"
+c -H 'Content-Type: application/json' --data-binary @"$tmp/sim.json" "$U/v1/simulate"
+c -H 'Content-Type: application/json' --data-binary '{"species": [' "$U/v1/msd"
 c -X DELETE "$U/v1/msd"
 "$PY" "$root/tests/http/mutate.py" "$port" 200 11 >"$tmp/mutate.json" || { echo "valgrind: mutated requests failed"; cat "$tmp/mutate.json"; }
 "$PY" "$root/tests/http/hostile.py" limits "$port" >"$tmp/limits.json"

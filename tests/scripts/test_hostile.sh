@@ -40,7 +40,7 @@ U=http://127.0.0.1:$P
 curl -s -m 5 "$U/v1/example" >"$tmp/example.json"
 c1=$(req d1 -H 'Origin: https://evil.example' "$U/v1/version")
 c2=$(req d2 -X OPTIONS -H 'Origin: https://evil.example' -H 'Access-Control-Request-Method: POST' "$U/v1/msd")
-c3=$(req d3 -H 'Origin: https://evil.example' --data-binary @"$tmp/example.json" "$U/v1/msd")
+c3=$(req d3 -H 'Origin: https://evil.example' -H 'Content-Type: application/json' --data-binary @"$tmp/example.json" "$U/v1/msd")
 t_defaults() {
     for n in d1 d2 d3; do
         [ "$(hdr $n X-Content-Type-Options)" = nosniff ] || return 1
@@ -69,8 +69,8 @@ c_b=$(req a_basic -H "Authorization: Basic $(printf 'u:%s' "$TOKEN" | base64 -w0
 c_ok=$(req a_ok -H "Authorization: Bearer $TOKEN" "$A/v1/version")
 c_case=$(req a_case -H "Authorization: bearer   $TOKEN" "$A/v1/version")
 c_404=$(req a_404 "$A/no/such/path")
-c_post=$(req a_post --data-binary @"$tmp/example.json" "$A/v1/msd")
-c_post_ok=$(req a_post_ok -H "Authorization: Bearer $TOKEN" --data-binary @"$tmp/example.json" "$A/v1/msd")
+c_post=$(req a_post -H 'Content-Type: application/json' --data-binary @"$tmp/example.json" "$A/v1/msd")
+c_post_ok=$(req a_post_ok -H "Authorization: Bearer $TOKEN" -H 'Content-Type: application/json' --data-binary @"$tmp/example.json" "$A/v1/msd")
 c_opt=$(req a_opt -X OPTIONS "$A/v1/msd")
 t_auth_open() { test "$c_h" = 200 -a "$c_opt" = 204; }
 check "token: GET /healthz and OPTIONS stay open" t_auth_open
@@ -90,7 +90,7 @@ check "token: a wrong token, or a prefix of the right one, is 401 invalid_token"
 check "token: the right one (scheme in any case) is served" \
     test "$c_ok" = 200 -a "$c_case" = 200 -a "$c_post_ok" = 200
 # A refused upload is answered before its body is sent.
-out=$(printf 'POST /v1/msd HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 3000000\r\n\r\n' |
+out=$(printf 'POST /v1/msd HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nContent-Length: 3000000\r\n\r\n' |
     "$PY" "$HTTP/raw.py" "$PORT" --wait 2 | head -1 | tr -d '\r')
 check "token: a POST without it is refused before its body is read" test "$out" = "HTTP/1.1 401 Unauthorized"
 check "token: the log says a token is required, and never shows it" \
@@ -222,7 +222,7 @@ for c in "sim_big 422 simulate" "sweep_big 422 sweep" "times_big 422 msd" "value
          "species_big 422 temperatures"; do
     set -- $c
     t0=$(date +%s%N)
-    code=$(req "r_$1" --data-binary @"$tmp/$1.json" "$B/v1/$3")
+    code=$(req "r_$1" -H 'Content-Type: application/json' --data-binary @"$tmp/$1.json" "$B/v1/$3")
     ms=$(( ($(date +%s%N) - t0) / 1000000 ))
     if [ "$code" != "$2" ] || ! js "r_$1" "d['status'] == $2" || [ "$ms" -gt 1000 ]; then
         refused=0
@@ -234,7 +234,7 @@ check "too much work is refused up front (422 in < 1 s): simulation, sweep grid,
 
 # Stopped: a computation past the budget is answered 503 and then costs nothing.
 t0=$(date +%s%N)
-code=$(req slow --data-binary @"$tmp/slow.json" "$B/v1/msd")
+code=$(req slow -H 'Content-Type: application/json' --data-binary @"$tmp/slow.json" "$B/v1/msd")
 ms=$(( ($(date +%s%N) - t0) / 1000000 ))
 c0=$(cpu_ticks "$PID")
 sleep 1
@@ -247,7 +247,7 @@ check "past --compute-seconds 1: 503 budget-exceeded in $ms ms, then $((c1 - c0)
 # Four at once on two workers: all stopped, in two budgets' time.
 t0=$(date +%s%N)
 for i in 1 2 3 4; do
-    curl -s -m 30 -o "$tmp/slow$i.b" -w '%{http_code}' --data-binary @"$tmp/slow.json" "$B/v1/msd" \
+    curl -s -m 30 -o "$tmp/slow$i.b" -w '%{http_code}' -H 'Content-Type: application/json' --data-binary @"$tmp/slow.json" "$B/v1/msd" \
         >"$tmp/slow$i.code" &
     helpers+=($!)
 done
@@ -261,7 +261,7 @@ all503=1
 for i in 1 2 3 4; do [ "$(cat "$tmp/slow$i.code")" = 503 ] || all503=0; done
 check "4 slow requests on 2 workers: all 503 in $ms ms (< 5 s), then $((c1 - c0)) CPU ticks in 1 s" \
     test $all503 = 1 -a "$ms" -lt 5000 -a $((c1 - c0)) -le 10
-code=$(req slow_sweep --data-binary @"$tmp/slow_sweep.json" "$B/v1/sweep")
+code=$(req slow_sweep -H 'Content-Type: application/json' --data-binary @"$tmp/slow_sweep.json" "$B/v1/sweep")
 check "a sweep past the budget ends: 200, its last points 503 budget-exceeded, not computed" js slow_sweep "
 len(d['points']) == 50 and 'error' in d['points'][-1] and
 d['points'][-1]['error']['status'] == 503 and
@@ -269,7 +269,7 @@ d['points'][-1]['error']['type'] == '/problems/budget-exceeded'"
 # The deadline is the request's, not the computation's: a computation
 # longer than --request-seconds is answered.
 start deadline2 --request-seconds 1 --compute-seconds 2.5 && D=http://127.0.0.1:$PORT
-code=$(req long --data-binary @"$tmp/slow.json" "$D/v1/msd")
+code=$(req long -H 'Content-Type: application/json' --data-binary @"$tmp/slow.json" "$D/v1/msd")
 check "--request-seconds 1 does not cut a 2.5 s computation: its 503 budget-exceeded is sent" \
     is_problem long 503 budget-exceeded
 stop "$PID"

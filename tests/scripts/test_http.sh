@@ -59,14 +59,14 @@ all(s['density'] == 0.001 and s['inertia'] == 0.4 for s in d['species']) and
 d['restitution'] == {'normal': 0.5, 'tangential': 0.5} and
 d['times'] == {'from': 0.01, 'to': 1e6, 'points': 50, 'spacing': 'log'}"
 
-# curl -d sends application/x-www-form-urlencoded: accepted as JSON.
-curl -s "$U/v1/example" | curl -s -D "$tmp/msd.h" -o "$tmp/msd.b" -d @- "$U/v1/msd" >/dev/null
-check "curl /v1/example | curl -d @- /v1/msd gives 3 MSD series of 50 times" js msd "
+# The README's pipe, with the JSON Content-Type it asks for.
+curl -s "$U/v1/example" | curl -s -D "$tmp/msd.h" -o "$tmp/msd.b" -H 'Content-Type: application/json' --data-binary @- "$U/v1/msd" >/dev/null
+check "curl /v1/example | curl -H 'Content-Type: application/json' --data-binary @- /v1/msd gives 3 MSD series of 50 times" js msd "
 len(d['species']) == 3 and all(len(s['msd']) == 50 for s in d['species']) and
 len(d['msd_total']) == 50 and len(d['times']) == 50 and d['meta']['endpoint'] == 'msd'"
 
-code1=$(req temps -d @"$tmp/example.b" "$U/v1/temperatures")
-code2=$(req diff -d @"$tmp/example.b" "$U/v1/diffusion")
+code1=$(req temps -H 'Content-Type: application/json' --data-binary @"$tmp/example.b" "$U/v1/temperatures")
+code2=$(req diff -H 'Content-Type: application/json' --data-binary @"$tmp/example.b" "$U/v1/diffusion")
 t1() {
     js temps "all(len(s['T_tr_series']) == 50 for s in d['species']) and d['tau0'] > 0" &&
     js diff "all(len(s['D_series']) == 50 and len(s['tau_v_series']) == 50 for s in d['species'])"
@@ -90,7 +90,7 @@ for f in "$tmp/case_example.json" "$tmp/case_bad.json" "$root"/tests/cases/*.jso
             echo "#   differs: granmix $ep $(basename "$f"): $why"
         fi
         "$GM_BIN/granmix" --csv "$ep" "$f" >"$tmp/cli.out" 2>/dev/null
-        curl -s --data-binary @"$f" -H 'Accept: text/csv' "$U/v1/$ep" >"$tmp/srv.out"
+        curl -s -H 'Content-Type: application/json' --data-binary @"$f" -H 'Accept: text/csv' "$U/v1/$ep" >"$tmp/srv.out"
         if ! cmp -s "$tmp/cli.out" "$tmp/srv.out"; then
             parity=0
             echo "#   differs: granmix --csv $ep $(basename "$f")"
@@ -99,19 +99,19 @@ for f in "$tmp/case_example.json" "$tmp/case_bad.json" "$root"/tests/cases/*.jso
 done
 check "CLI and server give identical bytes (JSON, CSV, problems)" test $parity = 1
 
-code=$(req csv -H 'Accept: text/csv' -d @"$tmp/example.b" "$U/v1/msd")
+code=$(req csv -H 'Accept: text/csv' -H 'Content-Type: application/json' --data-binary @"$tmp/example.b" "$U/v1/msd")
 check "Accept: text/csv gives the MSD table" test "$code" = 200 \
     -a "$(head -1 "$tmp/csv.b")" = 't,msd[small],msd[medium],msd[large],msd_total' \
     -a "$(wc -l <"$tmp/csv.b")" -ge 50 -a "$(hdr csv Content-Type | cut -d';' -f1)" = text/csv
 
-c1=$(req q1 -H 'Accept: text/csv;q=0.5, application/json' -d @"$tmp/example.b" "$U/v1/msd")
-c2=$(req q2 -H 'Accept: application/json;q=0, text/*' -d @"$tmp/example.b" "$U/v1/msd")
-c3=$(req q3 -H 'Accept: */*' -d @"$tmp/example.b" "$U/v1/msd")
+c1=$(req q1 -H 'Accept: text/csv;q=0.5, application/json' -H 'Content-Type: application/json' --data-binary @"$tmp/example.b" "$U/v1/msd")
+c2=$(req q2 -H 'Accept: application/json;q=0, text/*' -H 'Content-Type: application/json' --data-binary @"$tmp/example.b" "$U/v1/msd")
+c3=$(req q3 -H 'Accept: */*' -H 'Content-Type: application/json' --data-binary @"$tmp/example.b" "$U/v1/msd")
 check "Accept q-values choose JSON or CSV" \
     test "$(hdr q1 Content-Type)" = application/json -a "$(hdr q2 Content-Type | cut -d';' -f1)" = text/csv \
     -a "$(hdr q3 Content-Type)" = application/json
 
-c1=$(req n406a -H 'Accept: text/html' -d @"$tmp/example.b" "$U/v1/msd")
+c1=$(req n406a -H 'Accept: text/html' -H 'Content-Type: application/json' --data-binary @"$tmp/example.b" "$U/v1/msd")
 c2=$(req n406b -H 'Accept: text/csv' "$U/healthz")
 t2() {
     is_problem n406a 406 not-acceptable && is_problem n406b 406 not-acceptable
@@ -119,7 +119,7 @@ t2() {
 check "406 for an Accept nothing matches (POST and GET)" t2
 
 c1=$(req n404 "$U/nowhere")
-c2=$(req n404b -d '{}' "$U/v1/nothing")
+c2=$(req n404b -H 'Content-Type: application/json' --data-binary '{}' "$U/v1/nothing")
 c3=$(req n404c "$U/v1/msd/")
 t3() {
     is_problem n404 404 not-found && is_problem n404b 404 not-found && is_problem n404c 404 not-found
@@ -141,8 +141,8 @@ c2=$(req options -X OPTIONS "$U/v1/msd")
 check "HEAD is 200 without a body; OPTIONS is 204 with Allow" \
     test "$code" = 200 -a "$c2" = 204 -a "$(hdr options Allow)" = "POST, OPTIONS" -a ! -s "$tmp/options.b"
 
-c1=$(req n400a -d '{"species": [' "$U/v1/msd")
-c2=$(req n400b -d '{"species":[{"mass":1,"diameter":1,"density":1e-3}],"restitution":{"normal":1,"tangential":1},"colour":1}' "$U/v1/temperatures")
+c1=$(req n400a -H 'Content-Type: application/json' --data-binary '{"species": [' "$U/v1/msd")
+c2=$(req n400b -H 'Content-Type: application/json' --data-binary '{"species":[{"mass":1,"diameter":1,"density":1e-3}],"restitution":{"normal":1,"tangential":1},"colour":1}' "$U/v1/temperatures")
 c3=$(req n400c -X POST "$U/v1/diffusion")
 t5() {
     is_problem n400a 400 invalid-json && is_problem n400b 400 invalid-request &&
@@ -150,22 +150,38 @@ t5() {
 }
 check "400 problems: not JSON, unknown field, empty body" t5
 
-code=$(req n422 -d '{"species":[{"mass":-1,"diameter":1,"density":1e-3}],"restitution":{"normal":0.5,"tangential":0.5}}' "$U/v1/temperatures")
+code=$(req n422 -H 'Content-Type: application/json' --data-binary '{"species":[{"mass":-1,"diameter":1,"density":1e-3}],"restitution":{"normal":0.5,"tangential":0.5}}' "$U/v1/temperatures")
 t6() {
     is_problem n422 422 unprocessable && js n422 "d['errors'][0]['pointer'] == '/species/0/mass'"
 }
 check "422 problem naming the field by JSON Pointer" t6
 
-c1=$(req n415 -H 'Content-Type: text/plain' -d @"$tmp/example.b" "$U/v1/msd")
-c2=$(req ct1 -H 'Content-Type: application/json; charset=utf-8' -d @"$tmp/example.b" "$U/v1/msd")
-c3=$(req ct2 -H 'Content-Type: application/vnd.granmix+json' -d @"$tmp/example.b" "$U/v1/msd")
-printf 'POST /v1/msd HTTP/1.1\r\nHost: x\r\nConnection: close\r\nContent-Length: %s\r\n\r\n' \
+# Only JSON bodies: the types a cross-site page can send without a
+# preflight (text/plain, the two form types, none) are refused.
+c1=$(req n415 -H 'Content-Type: text/plain' --data-binary @"$tmp/example.b" "$U/v1/msd")
+c2=$(req ct1 -H 'Content-Type: application/json; charset=utf-8' --data-binary @"$tmp/example.b" "$U/v1/msd")
+c3=$(req ct2 -H 'Content-Type: application/vnd.granmix+json' --data-binary @"$tmp/example.b" "$U/v1/msd")
+c4=$(req n415f -d @"$tmp/example.b" "$U/v1/msd")
+c5=$(req n415m -F "x=@$tmp/example.b" "$U/v1/msd")
+printf 'POST /v1/msd HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\nContent-Length: %s\r\n\r\n' \
     "$(wc -c <"$tmp/example.b")" | cat - "$tmp/example.b" | raw "$MAIN" >"$tmp/noct.out"
 t7() {
     is_problem n415 415 unsupported-media-type && test "$c2" = 200 -a "$c3" = 200 &&
-    head -1 "$tmp/noct.out" | grep -q '^HTTP/1.1 200'
+    is_problem n415f 415 unsupported-media-type && is_problem n415m 415 unsupported-media-type &&
+    head -1 "$tmp/noct.out" | grep -q '^HTTP/1.1 415'
 }
-check "415 for a non-JSON Content-Type; JSON types and none accepted" t7
+check "415 for text/plain, form, multipart and no Content-Type; JSON types accepted" t7
+
+# Only our hosts (DNS rebinding): loopback names by default, others 421.
+c1=$(req h421 -H 'Host: evil.example' "$U/v1/version")
+c2=$(req h421p -H 'Host: evil.example:8080' -H 'Content-Type: application/json' --data-binary @"$tmp/example.b" "$U/v1/msd")
+c3=$(req hlo -H "Host: localhost:$MAIN" "$U/v1/version")
+c4=$(req hv6 -H "Host: [::1]:$MAIN" "$U/v1/version")
+t421() {
+    is_problem h421 421 misdirected-request && is_problem h421p 421 misdirected-request &&
+    test "$c3" = 200 -a "$c4" = 200
+}
+check "421 for a Host that is not loopback; localhost and [::1] served" t421
 
 head -c 5000000 /dev/zero | tr '\0' ' ' >"$tmp/big.json"
 code=$(req n413 --data-binary @"$tmp/big.json" -H 'Content-Type: application/json' "$U/v1/msd")
@@ -180,18 +196,18 @@ smuggle() {
         grep -q '/problems/bad-request' "$tmp/smuggle.out" &&
         grep -qi '^Connection: close' "$tmp/smuggle.out"
 }
-G='GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n'
+G='GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n'
 check "smuggling: two different Content-Length headers" \
-    smuggle "POST /v1/msd HTTP/1.1\r\nHost: x\r\nContent-Length: 2\r\nContent-Length: 41\r\n\r\n{}$G"
+    smuggle "POST /v1/msd HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 2\r\nContent-Length: 41\r\n\r\n{}$G"
 check "smuggling: Content-Length with Transfer-Encoding: chunked" \
-    smuggle "POST /v1/msd HTTP/1.1\r\nHost: x\r\nContent-Length: 5\r\nTransfer-Encoding: chunked\r\n\r\n0\r\n\r\n$G"
+    smuggle "POST /v1/msd HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 5\r\nTransfer-Encoding: chunked\r\n\r\n0\r\n\r\n$G"
 t8() {
-    smuggle "POST /v1/msd HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\nTransfer-Encoding: chunked\r\n\r\n0\r\n\r\n$G" &&
-    smuggle "POST /v1/msd HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: gzip, chunked\r\n\r\n0\r\n\r\n$G"
+    smuggle "POST /v1/msd HTTP/1.1\r\nHost: 127.0.0.1\r\nTransfer-Encoding: chunked\r\nTransfer-Encoding: chunked\r\n\r\n0\r\n\r\n$G" &&
+    smuggle "POST /v1/msd HTTP/1.1\r\nHost: 127.0.0.1\r\nTransfer-Encoding: gzip, chunked\r\n\r\n0\r\n\r\n$G"
 }
 check "smuggling: Transfer-Encoding twice, or not chunked" t8
 
-printf 'GET /healthz HTTP/1.1\r\nHost: x\r\n\r\nGET /v1/version?x=1 HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n' |
+printf 'GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\nGET /v1/version?x=1 HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n' |
     raw "$MAIN" >"$tmp/keepalive.out"
 check "keep-alive: two pipelined requests, two answers" \
     test "$(grep -ao 'HTTP/1\.1 200 ' "$tmp/keepalive.out" | wc -l)" = 2
@@ -199,7 +215,7 @@ check "keep-alive: two pipelined requests, two answers" \
 "$PY" -c "
 import sys
 body = b'{\"species\": [' + b' ' * 2000000 + b'{\"mass\": 1, \"diameter\": 1, \"density\": 0.001}], \"restitution\": {\"normal\": 0.5, \"tangential\": 0.5}, \"times\": [1, 2]}'
-out = b'POST /v1/msd HTTP/1.1\r\nHost: x\r\nConnection: close\r\nTransfer-Encoding: chunked\r\n\r\n'
+out = b'POST /v1/msd HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\nContent-Type: application/json\r\nTransfer-Encoding: chunked\r\n\r\n'
 for i in range(0, len(body), 7000):
     c = body[i:i + 7000]
     out += b'%x\r\n' % len(c) + c + b'\r\n'
@@ -240,7 +256,7 @@ for i in $(seq 20); do
     "$GM_BIN/granmix" msd "$tmp/par$i.json" >"$tmp/par$i.cli" 2>/dev/null
 done
 for i in $(seq 20); do
-    curl -s -m 30 --data-binary @"$tmp/par$i.json" "$U/v1/msd" >"$tmp/par$i.srv" &
+    curl -s -m 30 -H 'Content-Type: application/json' --data-binary @"$tmp/par$i.json" "$U/v1/msd" >"$tmp/par$i.srv" &
     helpers+=($!)
 done
 wait "${helpers[@]}" 2>/dev/null
@@ -256,7 +272,7 @@ check "CORS off by default: no Access-Control-* and no Vary" \
     test -z "$(hdr corsoff Access-Control-Allow-Origin)" -a -z "$(hdr corsoff Vary)"
 
 printf 'HELLO WORLD\r\n\r\n\x00\x01\x02garbage' | raw "$MAIN" --wait 1 >/dev/null
-"$PY" -c "import sys; sys.stdout.write('GET /healthz HTTP/1.1\r\nHost: x\r\nX-Big: ' + 'a' * 100000 + '\r\n\r\n')" |
+"$PY" -c "import sys; sys.stdout.write('GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Big: ' + 'a' * 100000 + '\r\n\r\n')" |
     raw "$MAIN" --wait 1 >"$tmp/bighead.out"
 code=$(req after "$U/healthz")
 t10() {
@@ -289,7 +305,7 @@ start cors --cors-origin https://app.example,https://b.example --cors-origin htt
     C=http://127.0.0.1:$PORT
 c1=$(req cors1 -H 'Origin: https://app.example' "$C/v1/version")
 c2=$(req cors2 -H 'Origin: https://evil.example' "$C/v1/version")
-c3=$(req cors3 -H 'Origin: http://localhost:3000' -d @"$tmp/example.b" "$C/v1/msd")
+c3=$(req cors3 -H 'Origin: http://localhost:3000' -H 'Content-Type: application/json' --data-binary @"$tmp/example.b" "$C/v1/msd")
 check "CORS on: allowed origins echoed with Vary: Origin, others not" \
     test "$(hdr cors1 Access-Control-Allow-Origin)" = https://app.example \
     -a "$(hdr cors1 Vary)" = Origin -a -z "$(hdr cors2 Access-Control-Allow-Origin)" \
@@ -316,9 +332,9 @@ stop "$PID"
 
 start memory --max-memory 1k && P=$PORT
 { cat "$tmp/example.b"; head -c 1500 /dev/zero | tr '\0' ' '; } >"$tmp/padded.json"
-c1=$(req mem1 --data-binary @"$tmp/example.b" "http://127.0.0.1:$P/v1/msd")
-c2=$(req mem2 --data-binary @"$tmp/padded.json" "http://127.0.0.1:$P/v1/msd")
-c3=$(req mem3 -H 'Transfer-Encoding: chunked' --data-binary @"$tmp/padded.json" "http://127.0.0.1:$P/v1/msd")
+c1=$(req mem1 -H 'Content-Type: application/json' --data-binary @"$tmp/example.b" "http://127.0.0.1:$P/v1/msd")
+c2=$(req mem2 -H 'Content-Type: application/json' --data-binary @"$tmp/padded.json" "http://127.0.0.1:$P/v1/msd")
+c3=$(req mem3 -H 'Transfer-Encoding: chunked' -H 'Content-Type: application/json' --data-binary @"$tmp/padded.json" "http://127.0.0.1:$P/v1/msd")
 t_memory() {
     test "$c1" = 200 && is_problem mem2 503 overloaded && is_problem mem3 503 overloaded &&
         js mem2 "'max-memory' in d['detail']"
@@ -366,10 +382,10 @@ print(json.dumps({'species': sp, 'restitution': {'normal': 0.5, 'tangential': 0.
                   'tolerance': 1e-13, 'times': {'from': 0.01, 'to': 1e6, 'points': 2000}}))" >"$tmp/slow.json"
 start inflight --workers 1 --max-inflight 1 --compute-seconds 2 && P=$PORT
 t0=$(date +%s.%N)
-curl -s -m 30 -o "$tmp/slow.b" -D "$tmp/slow.h" --data-binary @"$tmp/slow.json" "http://127.0.0.1:$P/v1/msd" &
+curl -s -m 30 -o "$tmp/slow.b" -D "$tmp/slow.h" -H 'Content-Type: application/json' --data-binary @"$tmp/slow.json" "http://127.0.0.1:$P/v1/msd" &
 helpers+=($!)
 sleep 0.4
-code=$(req n503f -d @"$tmp/example.b" "http://127.0.0.1:$P/v1/msd")
+code=$(req n503f -H 'Content-Type: application/json' --data-binary @"$tmp/example.b" "http://127.0.0.1:$P/v1/msd")
 c2=$(req hz "http://127.0.0.1:$P/healthz")
 wait "${helpers[@]}"
 helpers=()
@@ -388,7 +404,7 @@ start idle --timeout 1 && P=$PORT
 "$PY" -c "
 import socket, sys, time
 s = socket.create_connection(('127.0.0.1', $P))
-s.sendall(b'GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n')
+s.sendall(b'GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n')
 s.settimeout(5)
 data = b''
 t = time.time()
@@ -411,7 +427,7 @@ check "SIGTERM: stops accepting, finishes the request in flight, exits 0" \
 grep -q 'stopped' "$tmp/shut.log" || echo "#   no 'stopped' line in the log"
 
 start shut2 --compute-seconds 1 && P=$PORT
-curl -s -m 30 -o "$tmp/shut2.b" -w '%{http_code}' --data-binary @"$tmp/slow.json" \
+curl -s -m 30 -o "$tmp/shut2.b" -w '%{http_code}' -H 'Content-Type: application/json' --data-binary @"$tmp/slow.json" \
     "http://127.0.0.1:$P/v1/msd" >"$tmp/shut2.code" &
 helpers+=($!)
 sleep 0.3

@@ -59,7 +59,7 @@ import json, sys
 s = json.load(open(sys.argv[1]))['statuses']
 sys.exit(not (s.get('400', 0) > 0 and s.get('422', 0) > 0 and s.get('200', 0) > 0))" "$tmp/result.json"
 code=$(curl -s -m 5 -o "$tmp/h.b" -w '%{http_code}' "http://127.0.0.1:$port/healthz")
-c2=$(curl -s -m 30 -o /dev/null -w '%{http_code}' --data-binary @"$root/tests/cases/fig1_ternary.json" \
+c2=$(curl -s -m 30 -o /dev/null -w '%{http_code}' -H 'Content-Type: application/json' --data-binary @"$root/tests/cases/fig1_ternary.json" \
     "http://127.0.0.1:$port/v1/msd")
 check "the server is healthy after: /healthz 200, a real request 200" test "$code" = 200 -a "$c2" = 200
 kill -TERM "$srv"

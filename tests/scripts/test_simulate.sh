@@ -192,7 +192,7 @@ done
 if [ -z "$port" ]; then
     no "server starts" "$(head -c 300 "$tmp/server.log")"
 else
-    curl -s --data-binary @"$tmp/sim.json" "http://127.0.0.1:$port/v1/simulate" >"$tmp/http.out"
+    curl -s -H 'Content-Type: application/json' --data-binary @"$tmp/sim.json" "http://127.0.0.1:$port/v1/simulate" >"$tmp/http.out"
     if cmp -s "$tmp/http.out" "$tmp/sim.out"; then
         ok "POST /v1/simulate: the CLI's bytes"
     else
@@ -200,7 +200,7 @@ else
     fi
     big="{$base, \"simulation\": {\"particles\": 2000000, \"replicas\": 64}}"
     t0=$(date +%s.%N)
-    code=$(curl -s -o "$tmp/big.out" -w '%{http_code}' --data-binary "$big" \
+    code=$(curl -s -o "$tmp/big.out" -w '%{http_code}' -H 'Content-Type: application/json' --data-binary "$big" \
         "http://127.0.0.1:$port/v1/simulate")
     t1=$(date +%s.%N)
     check "past the budget: 422 simulation-too-large before running" "

@@ -57,7 +57,7 @@ for fmt in json csv ndjson; do
     ndjson) accept=application/x-ndjson flag=--ndjson ;;
     esac
     for f in "$tmp/fig4.json" "$tmp/beta.json"; do
-        code=$(req par -H "Accept: $accept" --data-binary @"$f" "$U/v1/sweep")
+        code=$(req par -H "Accept: $accept" -H 'Content-Type: application/json' --data-binary @"$f" "$U/v1/sweep")
         "$GM_BIN/granmix" $flag sweep "$f" >"$tmp/par.cli"
         if [ "$code" != 200 ] || ! cmp -s "$tmp/par.cli" "$tmp/par.b"; then
             parity=0
@@ -83,7 +83,7 @@ cat >"$tmp/slow.json" <<'EOF'
   "times": {"from": 0.01, "to": 1e5, "points": 30}, "tolerance": 1e-12},
  "axes": [{"path": "/restitution/normal", "from": 0.3, "to": 0.95, "points": 40}]}
 EOF
-curl -s -N -m 60 -H 'Accept: application/x-ndjson' --data-binary @"$tmp/slow.json" "$U/v1/sweep" |
+curl -s -N -m 60 -H 'Accept: application/x-ndjson' -H 'Content-Type: application/json' --data-binary @"$tmp/slow.json" "$U/v1/sweep" |
     "$PY" -c '
 import sys, time, json
 t0 = time.monotonic(); stamps = []; lines = []
@@ -103,35 +103,35 @@ json.dump(sw, open(sys.argv[2], "w"))
 EOF
 start one --workers 1 || exit 1
 P1=$PORT
-timeout 0.5 curl -s -N -H 'Accept: application/x-ndjson' --data-binary @"$tmp/slower.json" \
+timeout 0.5 curl -s -N -H 'Accept: application/x-ndjson' -H 'Content-Type: application/json' --data-binary @"$tmp/slower.json" \
     "http://127.0.0.1:$P1/v1/sweep" >/dev/null
 t0=$(date +%s%N)
-code=$(curl -s -m 10 -o /dev/null -w '%{http_code}' --data-binary @"$tmp/fig4.json" \
+code=$(curl -s -m 10 -o /dev/null -w '%{http_code}' -H 'Content-Type: application/json' --data-binary @"$tmp/fig4.json" \
     "http://127.0.0.1:$P1/v1/sweep")
 ms=$((($(date +%s%N) - t0) / 1000000))
 check "a client that leaves a streamed sweep frees the compute thread (next sweep: $code in $ms ms)" \
     test "$code" = 200 -a "$ms" -lt 3000
 
 start budget --compute-seconds 0.3 || exit 1
-code=$(req budget --data-binary @"$tmp/slower.json" "http://127.0.0.1:$PORT/v1/sweep")
+code=$(req budget -H 'Content-Type: application/json' --data-binary @"$tmp/slower.json" "http://127.0.0.1:$PORT/v1/sweep")
 check "past the compute budget the sweep is 200 and the remaining points are 503 documents" \
     js "$tmp/budget.b" "d['meta']['points'] == 2000 and 0 < d['meta']['succeeded'] < 2000
         and d['points'][-1]['error']['status'] == 503
         and d['points'][-1]['error']['type'] == '/problems/budget-exceeded'
         and 'budget' in d['meta']['warnings'][0]"
 
-code=$(req bad --data-binary '{"endpoint":"msd","base":{},"axes":[{"path":"/x","values":[1]}]}' \
+code=$(req bad -H 'Content-Type: application/json' --data-binary '{"endpoint":"msd","base":{},"axes":[{"path":"/x","values":[1]}]}' \
     "$U/v1/sweep")
 check "a sweep whose axis names nothing: 422 at /axes/0/path" \
     test "$code" = 422 -a "$(hdr bad Content-Type)" = application/problem+json
 check "  ... the problem names the pointer" \
     js "$tmp/bad.b" "d['errors'][0]['pointer'] == '/axes/0/path'"
-code=$(req bad2 -H 'Accept: application/x-ndjson' --data-binary '[]' "$U/v1/sweep")
+code=$(req bad2 -H 'Accept: application/x-ndjson' -H 'Content-Type: application/json' --data-binary '[]' "$U/v1/sweep")
 check "an NDJSON sweep refused as a whole is a problem document (400)" \
     test "$code" = 400 -a "$(hdr bad2 Content-Type)" = application/problem+json
-code=$(req acc -H 'Accept: text/html' --data-binary @"$tmp/fig4.json" "$U/v1/sweep")
+code=$(req acc -H 'Accept: text/html' -H 'Content-Type: application/json' --data-binary @"$tmp/fig4.json" "$U/v1/sweep")
 check "406 for a sweep in a type it does not have" test "$code" = 406
-code=$(req acc2 -H 'Accept: application/x-ndjson' --data-binary '{}' "$U/v1/msd")
+code=$(req acc2 -H 'Accept: application/x-ndjson' -H 'Content-Type: application/json' --data-binary '{}' "$U/v1/msd")
 check "NDJSON is for sweeps only (406 on /v1/msd)" test "$code" = 406
 code=$(req get -X GET "$U/v1/sweep")
 check "GET /v1/sweep: 405 with Allow" test "$code" = 405 -a "$(hdr get Allow)" = "POST, OPTIONS"
@@ -162,7 +162,7 @@ code=$(curl -s -I -o "$tmp/head.h" -w '%{http_code}' "$U/")
 check "HEAD / is 200 with the page's length" \
     test "$code" = 200 -a "$(tr -d '\r' <"$tmp/head.h" | sed -n 's/^Content-Length: //Ip')" \
     = "$(wc -c <"$root/web/index.html" | tr -d ' ')"
-code=$(req post -d x "$U/")
+code=$(req post -H 'Content-Type: application/json' --data-binary x "$U/")
 check "POST / is 405" test "$code" = 405
 trav=1
 for p in /web/../Makefile /web/%2e%2e/Makefile /web/..%2fMakefile /web/vendor/../../Makefile \

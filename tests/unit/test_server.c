@@ -24,6 +24,7 @@
 #include "server/conns.c"
 #include "server/cors.c"
 #include "server/headers.c"
+#include "server/hosts.c"
 #include "server/reqid.c"
 
 static void test_accept(void **state)
@@ -60,12 +61,14 @@ static void test_accept(void **state)
 static void test_content_type(void **state)
 {
     (void)state;
-    assert_true(gm_headers_json_content_type(NULL));
-    assert_true(gm_headers_json_content_type(""));
+    /* What a cross-site page can send without a preflight is refused. */
+    assert_false(gm_headers_json_content_type(NULL));
+    assert_false(gm_headers_json_content_type(""));
+    assert_false(gm_headers_json_content_type("application/x-www-form-urlencoded"));
+    assert_false(gm_headers_json_content_type("text/plain;charset=UTF-8"));
     assert_true(gm_headers_json_content_type("application/json"));
     assert_true(gm_headers_json_content_type("application/json; charset=utf-8"));
     assert_true(gm_headers_json_content_type(" APPLICATION/JSON "));
-    assert_true(gm_headers_json_content_type("application/x-www-form-urlencoded"));
     assert_true(gm_headers_json_content_type("application/problem+json"));
     assert_true(gm_headers_json_content_type("application/vnd.granmix+json;v=1"));
     assert_false(gm_headers_json_content_type("text/plain"));
@@ -73,6 +76,54 @@ static void test_content_type(void **state)
     assert_false(gm_headers_json_content_type("application/jsonx"));
     assert_false(gm_headers_json_content_type("application/+json"));
     assert_false(gm_headers_json_content_type("multipart/form-data; boundary=x"));
+}
+
+static void test_hosts(void **state)
+{
+    (void)state;
+    gm_hosts h;
+    memset(&h, 0, sizeof h);
+    const char *why = NULL;
+    /* Loopback, with and without a port; no Host at all (HTTP/1.0). */
+    const char *yes[] = {NULL,          "localhost",        "LOCALHOST:8080", "localhost.",
+                         "127.0.0.1",   "127.0.0.1:80",     "127.9.8.7:65535", "[::1]",
+                         "[::1]:8080",  "app.localhost:1",  "[::ffff:127.0.0.1]:9"};
+    for (size_t i = 0; i < sizeof yes / sizeof yes[0]; i++)
+        assert_true(gm_hosts_allowed(&h, yes[i]));
+    /* Anything else, and malformed values. */
+    const char *no[] = {"evil.example",      "evil.example:8080", "localhost.evil.example",
+                        "128.0.0.1",         "10.0.0.1",          "[::2]",
+                        "",                  ":8080",             "localhost:",
+                        "localhost:65536",   "localhost:8o80",    "[::1",
+                        "[::1]x",            "local host",        "localhost\r\nX: y",
+                        "127.0.0.1.evil.example", "0x7f000001"};
+    for (size_t i = 0; i < sizeof no / sizeof no[0]; i++) {
+        if (gm_hosts_allowed(&h, no[i]))
+            fail_msg("allowed: %s", no[i]);
+    }
+    /* --allowed-host: names with any port, one port, a domain. */
+    assert_int_equal(gm_hosts_add(&h, "granmix.example, API.example:8443,.lab.example", &why), 0);
+    assert_true(gm_hosts_allowed(&h, "granmix.example"));
+    assert_true(gm_hosts_allowed(&h, "Granmix.Example:80"));
+    assert_true(gm_hosts_allowed(&h, "api.example:8443"));
+    assert_false(gm_hosts_allowed(&h, "api.example:8444"));
+    assert_false(gm_hosts_allowed(&h, "api.example"));
+    assert_true(gm_hosts_allowed(&h, "lab.example"));
+    assert_true(gm_hosts_allowed(&h, "a.b.lab.example:1"));
+    assert_false(gm_hosts_allowed(&h, "xlab.example"));
+    assert_false(gm_hosts_allowed(&h, "evil.example"));
+    assert_int_equal(gm_hosts_add(&h, "[fd00::5]", &why), 0);
+    assert_true(gm_hosts_allowed(&h, "[fd00::5]:8080"));
+    /* Bad entries. */
+    assert_int_equal(gm_hosts_add(&h, "", &why), -1);
+    assert_int_equal(gm_hosts_add(&h, "a.example:0x", &why), -1);
+    assert_int_equal(gm_hosts_add(&h, "a b", &why), -1);
+    assert_int_equal(gm_hosts_add(&h, "a.example:99999", &why), -1);
+    assert_non_null(why);
+    assert_int_equal(gm_hosts_add(&h, "*", &why), 0);
+    assert_true(gm_hosts_allowed(&h, "evil.example"));
+    gm_hosts_free(&h);
+    assert_false(gm_hosts_allowed(&h, "evil.example"));
 }
 
 static void test_body_ceiling(void **state)
@@ -298,6 +349,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_accept),       cmocka_unit_test(test_content_type),
+        cmocka_unit_test(test_hosts),
         cmocka_unit_test(test_body_ceiling), cmocka_unit_test(test_cors),
         cmocka_unit_test(test_request_id),   cmocka_unit_test(test_connection_limits),
         cmocka_unit_test(test_pool_bound),   cmocka_unit_test(test_config),
