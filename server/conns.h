@@ -20,6 +20,8 @@ typedef struct gm_conn {
     unsigned char addr[16];
     char remote[48];             /* the address as text, for the access log */
     struct gm_guard_slot *guard; /* its request deadline (server/guard.h), or NULL */
+    int fd;                      /* its socket (libmicrohttpd's) */
+    int linger;                  /* answered before its body was read (server/linger.h) */
 } gm_conn;
 
 typedef struct gm_conns gm_conns;

@@ -2,6 +2,7 @@
 #include "server/http.h"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <cjson/cJSON.h>
 #include <microhttpd.h>
 #include <netdb.h>
@@ -24,6 +25,7 @@
 #include "server/cors.h"
 #include "server/guard.h"
 #include "server/headers.h"
+#include "server/linger.h"
 #include "server/log.h"
 #include "server/request.h"
 #include "server/routes.h"
@@ -36,6 +38,7 @@ struct gm_server {
     gm_pool *pool;
     gm_conns *conns;
     gm_guard *guard;        /* the request deadline */
+    gm_linger *linger;      /* drains connections answered before their body */
     atomic_size_t inflight; /* requests between their head and completion */
     atomic_size_t mem_used; /* request bodies and replies held, bytes (--max-memory) */
     atomic_int stopping;
@@ -323,10 +326,10 @@ static int request_chunk(gm_request *rq, const char *data, size_t size)
     if (rq->body_too_big || rq->body_nomem) {
         /* Chunked bodies have no length up front, and libmicrohttpd takes no
          * answer in the middle of a body, so the 413 goes out once the body
-         * ends.  Up to max_body more bytes are dropped to get there; past
+         * ends.  Up to GM_LINGER_BYTES more are dropped to get there; past
          * that the connection is closed without an answer. */
         rq->discarded += size;
-        return rq->discarded > rq->srv->cfg->max_body ? MHD_NO : MHD_YES;
+        return rq->discarded > GM_LINGER_BYTES ? MHD_NO : MHD_YES;
     }
     /* A chunked body is accounted as it comes; a Content-Length was on the
      * head.  A full account drops the body and answers 503 at its end. */
@@ -397,11 +400,19 @@ static int request_first(gm_request *rq)
                   has_body ? GM_GUARD_READING : GM_GUARD_BUSY);
     if (!framing_ok) {
         rq->close_after = 1; /* the next request on this connection cannot be found */
+        if (rq->connrec != NULL)
+            rq->connrec->linger = 1;
         return gm_respond_problem(rq, MHD_HTTP_BAD_REQUEST, "bad-request", "Bad request", why,
                                   NULL);
     }
-    if (rq->framing.chunked || (rq->framing.has_length && rq->framing.length > 0))
-        return request_head(rq, &rq->framing);
+    if (has_body) {
+        int r = request_head(rq, &rq->framing);
+        /* Answered before the body: the body is drained after the close
+         * so that the client can read the answer (server/linger.h). */
+        if (atomic_load(&rq->phase) == GM_RQ_ANSWERED && rq->connrec != NULL)
+            rq->connrec->linger = 1;
+        return r;
+    }
     atomic_store(&rq->phase, GM_RQ_HEAD);
     return MHD_YES;
 }
@@ -522,14 +533,21 @@ static void on_connection(void *cls, struct MHD_Connection *conn, void **socket_
         gm_conn *slot = gm_conns_open(srv->conns, info != NULL ? info->client_addr : NULL);
         const union MHD_ConnectionInfo *fd =
             MHD_get_connection_info(conn, MHD_CONNECTION_INFO_CONNECTION_FD);
-        if (slot != NULL)
-            slot->guard = gm_guard_open(srv->guard, fd != NULL ? (int)fd->connect_fd : -1);
+        if (slot != NULL) {
+            slot->fd = fd != NULL ? (int)fd->connect_fd : -1;
+            slot->linger = 0;
+            slot->guard = gm_guard_open(srv->guard, slot->fd);
+        }
         *socket_context = slot;
     } else {
         /* Before libmicrohttpd closes the socket (see guard.h). */
         gm_conn *slot = *socket_context;
         if (slot != NULL)
             gm_guard_close(srv->guard, slot->guard);
+        /* libmicrohttpd closes its descriptor; a duplicate keeps the
+         * socket open while what the client still sends is drained. */
+        if (slot != NULL && slot->linger && slot->fd >= 0)
+            gm_linger_add(srv->linger, fcntl(slot->fd, F_DUPFD_CLOEXEC, 0));
         gm_conns_close(srv->conns, *socket_context);
         *socket_context = NULL;
     }
@@ -617,8 +635,9 @@ gm_server *gm_server_start(const gm_config *cfg, char *err, size_t errlen)
     srv->conns = gm_conns_alloc(hard_total, cfg->max_connections, cfg->per_ip_connections);
     srv->pool = gm_pool_start(cfg->workers, cfg->max_inflight);
     srv->guard = gm_guard_start(hard_total, cfg->request_seconds);
+    srv->linger = gm_linger_start(hard_total);
     if (srv->version_body == NULL || srv->example_body == NULL || srv->conns == NULL ||
-        srv->pool == NULL || srv->guard == NULL) {
+        srv->pool == NULL || srv->guard == NULL || srv->linger == NULL) {
         snprintf(err, errlen, "out of memory or threads at start-up");
         gm_server_stop(srv);
         return NULL;
@@ -681,6 +700,7 @@ void gm_server_stop(gm_server *srv)
     if (srv->daemon != NULL)
         MHD_stop_daemon(srv->daemon);
     gm_guard_free(srv->guard);
+    gm_linger_free(srv->linger);
     gm_conns_free(srv->conns);
     cJSON_free(srv->version_body);
     free(srv->example_body);
