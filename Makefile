@@ -5,6 +5,7 @@
 #   make run      builds and starts granmixd on 127.0.0.1:8080
 #   make deps     installs (or prints how to install) the Debian packages
 #   make SAN=1 …  the same with AddressSanitizer + UndefinedBehaviorSanitizer (build-san/)
+#   make TSAN=1 … the same with ThreadSanitizer (build-tsan/, bin-tsan/); make tsan-test
 #   make lint     clang-format check and cppcheck
 
 CC      ?= cc
@@ -23,6 +24,9 @@ OPT     ?= -O2 -g
 ifeq ($(SAN),1)
   OPT   := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
   BUILD := build-san
+else ifeq ($(TSAN),1)
+  OPT   := -O1 -g -fno-omit-frame-pointer -fsanitize=thread
+  BUILD := build-tsan
 else
   BUILD := build
 endif
@@ -48,7 +52,7 @@ CLI_OBJ  := $(CLI_SRC:%.c=$(BUILD)/%.o)
 SRV_OBJ  := $(SRV_SRC:%.c=$(BUILD)/%.o)
 UNIT_BIN := $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 
-BINDIR   := $(if $(filter 1,$(SAN)),bin-san,bin)
+BINDIR   := $(if $(filter 1,$(SAN)),bin-san,$(if $(filter 1,$(TSAN)),bin-tsan,bin))
 
 .PHONY: all test unit scripts deps run clean lint format install openapi
 all: deps-check $(BINDIR)/granmix $(BINDIR)/granmixd
@@ -119,7 +123,7 @@ install: all
 	install -m 755 bin/granmix bin/granmixd $(DESTDIR)$(PREFIX)/bin/
 
 clean:
-	rm -rf build build-san bin bin-san
+	rm -rf build build-san build-tsan bin bin-san bin-tsan
 
 # ---- dashboard, sweeps, figures, browser tests -------------------------------
 # The dashboard's files (web/) are compiled into granmixd (web/embed.c writes
@@ -190,6 +194,9 @@ validation: $(BINDIR)/granmix
 # make fuzz-regressions  every file of tests/fuzz/regressions/ and of the corpus, once
 # make fuzz-corpus       rewrites tests/fuzz/corpus from the suites' requests
 # make san-test          unit and script suites built with SAN=1 (build-san/, bin-san/)
+# make tsan-test         ThreadSanitizer (TSAN=1: build-tsan/, bin-tsan/): the unit suites
+#                        with threads and granmixd through SIGTERM under kept-alive
+#                        clients (about 40 s with its build on 2 cores)
 # make valgrind          memcheck, no errors and no leaks: the unit suites (but
 #                        test_numwriter: pure arithmetic, 95 s under memcheck), the CLI
 #                        on every tests/cases request, the fuzz corpus replayed, and
@@ -221,7 +228,7 @@ VALGRIND       := valgrind -q --error-exitcode=99 --leak-check=full \
 VG_UNIT        := $(filter-out $(BUILD)/tests/test_numwriter,$(UNIT_BIN))
 
 .PHONY: reliability deps-rel fuzz fuzz-smoke fuzz-regressions fuzz-corpus fuzz-build \
-        san-test valgrind soak
+        san-test tsan-test valgrind soak
 deps-rel:
 	@$(MAKE) --no-print-directory deps DEB_ALL="$(DEB_REL)"
 
@@ -278,6 +285,17 @@ fuzz-corpus:
 san-test:
 	@$(MAKE) --no-print-directory SAN=1 all $(UNIT_SRC:tests/unit/%.c=build-san/tests/%)
 	@$(MAKE) --no-print-directory SAN=1 unit scripts
+# ThreadSanitizer on what has threads: the server's unit suite (compute
+# pool, guard), the simulation's (DSMC threads), and granmixd under
+# kept-alive clients through SIGTERM (streams, pool, simulation threads).
+TSAN_UNIT   := test_server test_guard test_dsmc
+TSAN_SCRIPT := tests/scripts/test_shutdown_firing.sh tests/scripts/test_early.sh
+tsan-test:
+	@$(MAKE) --no-print-directory SAN= TSAN=1 all $(TSAN_UNIT:%=build-tsan/tests/%)
+	@fail=0; for t in $(TSAN_UNIT); do echo "== build-tsan/tests/$$t"; \
+	  TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/$$t || fail=1; done; \
+	  for s in $(TSAN_SCRIPT); do echo "== $$s (ThreadSanitizer)"; \
+	  GM_BIN=$(CURDIR)/bin-tsan bash $$s || fail=1; done; exit $$fail
 
 valgrind: deps-rel all $(VG_UNIT) $(BUILD)/tests/replay_api
 	@echo "== valgrind memcheck: $(words $(VG_UNIT)) unit suites (2 at a time)"
@@ -304,6 +322,7 @@ soak: deps-rel all
 reliability:
 	@$(MAKE) --no-print-directory SAN= fuzz-regressions fuzz-smoke valgrind
 	$(if $(filter 1,$(SAN)),,@$(MAKE) --no-print-directory SAN= san-test)
+	@$(MAKE) --no-print-directory SAN= TSAN= tsan-test
 -include $(wildcard $(FUZZ_BUILD)/*/*.d)
 # ---- end of reliability -----------------------------------------------------------
 

@@ -11,7 +11,8 @@ struct gm_pool {
     size_t max_jobs;
     size_t head, queued; /* queued jobs start at ring[head] */
     size_t running;
-    int stopping;
+    int stopping; /* no job is taken any more */
+    int drained;  /* the threads are joined, the queue is empty */
     size_t n_threads;
     pthread_t *threads;
 };
@@ -88,26 +89,45 @@ size_t gm_pool_load(gm_pool *pool)
     return n;
 }
 
-void gm_pool_stop(gm_pool *pool)
+void gm_pool_drain(gm_pool *pool)
 {
     if (pool == NULL)
         return;
     pthread_mutex_lock(&pool->lock);
+    if (pool->drained) {
+        pthread_mutex_unlock(&pool->lock);
+        return;
+    }
     pool->stopping = 1;
     pthread_cond_broadcast(&pool->wake);
     pthread_mutex_unlock(&pool->lock);
     for (size_t i = 0; i < pool->n_threads; i++)
         pthread_join(pool->threads[i], NULL);
-    /* No thread is left: cancel what never started. */
+    /* No thread is left: cancel what never started.  Under the lock: a
+     * submit racing with this one sees stopping and is refused. */
+    pthread_mutex_lock(&pool->lock);
     while (pool->queued > 0) {
         gm_job job = pool->ring[pool->head];
         pool->head = (pool->head + 1) % pool->max_jobs;
         pool->queued--;
+        pthread_mutex_unlock(&pool->lock);
         job.cancel(job.arg);
+        pthread_mutex_lock(&pool->lock);
     }
+    pool->drained = 1;
+    pthread_mutex_unlock(&pool->lock);
+}
+
+void gm_pool_free(gm_pool *pool)
+{
+    if (pool == NULL)
+        return;
+    gm_pool_drain(pool);
     pthread_cond_destroy(&pool->wake);
     pthread_mutex_destroy(&pool->lock);
     free(pool->ring);
     free(pool->threads);
     free(pool);
 }
+
+void gm_pool_stop(gm_pool *pool) { gm_pool_free(pool); }

@@ -29,8 +29,16 @@ int gm_pool_submit(gm_pool *pool, const gm_job *job);
 /* Jobs queued or running now. */
 size_t gm_pool_load(gm_pool *pool);
 
-/* Stops the pool: running jobs finish, queued ones are cancelled, the
- * threads are joined and everything freed.  NULL is a no-op. */
+/* Stops the pool without freeing it: no job is taken any more (submit
+ * returns -1), running jobs finish, queued ones are cancelled, the threads
+ * are joined.  Submit and load stay valid until gm_pool_free, so that a
+ * connection still served may ask (and be refused).  NULL: no-op. */
+void gm_pool_drain(gm_pool *pool);
+
+/* Drains the pool if not done yet, then frees it.  NULL is a no-op. */
+void gm_pool_free(gm_pool *pool);
+
+/* gm_pool_drain then gm_pool_free. */
 void gm_pool_stop(gm_pool *pool);
 
 #endif

@@ -693,12 +693,18 @@ void gm_server_stop(gm_server *srv)
     if (srv == NULL)
         return;
     atomic_store(&srv->stopping, 1);
-    /* Every job resumes its connection before the pool is gone, so no
-     * connection is left suspended when the daemon stops (libmicrohttpd
-     * aborts on that). */
-    gm_pool_stop(srv->pool);
+    /* In this order: the caller has stopped accepting and waited for the
+     * requests in flight (gm_server_quiesce, gm_server_inflight).  The pool
+     * is drained: running jobs finish and resume their connections, queued
+     * ones are answered 503, and a request arriving now on a kept-alive
+     * connection is refused by a pool that still exists - so no connection
+     * is left suspended when the daemon stops (libmicrohttpd aborts on
+     * that).  Then the daemon stops (every connection closed, every
+     * request completed), and only then is the pool freed. */
+    gm_pool_drain(srv->pool);
     if (srv->daemon != NULL)
         MHD_stop_daemon(srv->daemon);
+    gm_pool_free(srv->pool);
     gm_guard_free(srv->guard);
     gm_linger_free(srv->linger);
     gm_conns_free(srv->conns);
