@@ -9,6 +9,7 @@
  * newline.  A sweep is written as it is computed (gm_sweep_run), one point
  * after another.  Exit status: 0 for a result, 1 for a problem document, 2
  * for a usage error (message on stderr). */
+#include <gsl/gsl_errno.h>
 #include <errno.h>
 #include <malloc.h>
 #include <math.h>
@@ -209,6 +210,11 @@ int main(int argc, char **argv)
      * faulting them in again (half the cost of a long response). */
     mallopt(M_MMAP_THRESHOLD, 64 << 20);
     mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    /* GSL's default error handler aborts: a numerical failure deep in a
+     * solver would kill the process without a word.  Off, every status is
+     * checked by the callers, and a failure becomes a problem document like
+     * any other (the server does the same). */
+    gsl_set_error_handler_off();
     const char *endpoint_name = NULL, *file = NULL;
     gm_api_options opts;
     memset(&opts, 0, sizeof opts);

@@ -248,6 +248,18 @@ check "access log: one JSON line with method, path, status, bytes, us, request i
 d['method'] == 'GET' and d['path'] == '/healthz' and d['status'] == 200 and d['bytes'] == 15 and
 isinstance(d['us'], int) and d['us'] >= 0 and d['remote'] == '127.0.0.1' and d['ts'].endswith('Z')"
 
+# UTF-8 in the path is logged as the characters it is; invalid bytes and
+# controls escaped, the line still JSON.
+curl -s -o /dev/null -H 'X-Request-ID: utf8-path' "$U/caf%C3%A9/%E2%82%AC"
+printf 'GET /bad\xff\x01 HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Request-ID: bad-bytes\r\nConnection: close\r\n\r\n' |
+    raw "$MAIN" >/dev/null
+sleep 0.2
+grep '"request_id":"utf8-path"' "$tmp/main.log" | tail -1 >"$tmp/logutf8.b"
+grep '"request_id":"bad-bytes"' "$tmp/main.log" | tail -1 >"$tmp/logbad.b"
+check "access log: a UTF-8 path logged as UTF-8 (/café/€), invalid bytes as U+FFFD" eval '
+js logutf8 "d[\"path\"] == \"/caf\u00e9/\u20ac\"" && grep -q "/café/€" "$tmp/logutf8.b" &&
+js logbad "d[\"path\"] == \"/bad\ufffd\x01\""'
+
 # 20 clients at once, each with its own mixture: each gets its own answer.
 for i in $(seq 20); do
     m=$((i * 3))
