@@ -1,5 +1,7 @@
 #include "buf.h"
 
+#include "budget.h"
+
 #include <stdlib.h>
 #include <string.h>
 
@@ -12,12 +14,42 @@ void gm_buf_init(gm_buf *b, size_t max)
     b->cap = 0;
     b->max = max;
     b->status = GM_BUF_OK;
+    b->budget = gm_budget_bound();
+    b->charged = 0;
+}
+
+/* Reallocates b's data to cap bytes, the budget's bytes taken first.
+ * Returns 0, or -1 (b unchanged) when the budget or memory refuses. */
+static int buf_realloc(gm_buf *b, size_t cap)
+{
+    size_t more = cap > b->charged ? cap - b->charged : 0;
+    if (gm_budget_take(b->budget, more) != 0)
+        return -1;
+    char *p = realloc(b->data, cap);
+    if (p == NULL) {
+        gm_budget_give(b->budget, more);
+        return -1;
+    }
+    b->data = p;
+    b->cap = cap;
+    b->charged += more;
+    return 0;
+}
+
+/* Gives the budget back every byte b took. */
+static void buf_uncharge(gm_buf *b)
+{
+    gm_budget_give(b->budget, b->charged);
+    b->charged = 0;
 }
 
 void gm_buf_free(gm_buf *b)
 {
     free(b->data);
+    buf_uncharge(b);
+    struct gm_budget *budget = b->budget;
     gm_buf_init(b, b->max);
+    b->budget = budget;
 }
 
 void gm_buf_reset(gm_buf *b)
@@ -44,13 +76,10 @@ static int gm_buf_reserve(gm_buf *b, size_t extra)
         cap = cap > (size_t)-1 / 2 ? need : cap * 2;
     if (b->max < (size_t)-1 && cap > b->max + 1)
         cap = b->max + 1;
-    char *p = realloc(b->data, cap);
-    if (p == NULL) {
+    if (buf_realloc(b, cap) != 0) {
         b->status = GM_BUF_NOMEM;
         return b->status;
     }
-    b->data = p;
-    b->cap = cap;
     return GM_BUF_OK;
 }
 
@@ -60,11 +89,8 @@ void gm_buf_presize(gm_buf *b, size_t expected)
         return;
     if (expected > b->max)
         expected = b->max;
-    char *p = realloc(b->data, expected + 1);
-    if (p == NULL)
+    if (buf_realloc(b, expected + 1) != 0)
         return; /* only a hint: the appends will grow it as usual */
-    b->data = p;
-    b->cap = expected + 1;
     b->data[0] = '\0';
 }
 
@@ -108,5 +134,6 @@ char *gm_buf_take(gm_buf *b, size_t *len)
     b->data = NULL;
     b->len = 0;
     b->cap = 0;
+    buf_uncharge(b);
     return data;
 }

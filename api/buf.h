@@ -18,9 +18,15 @@ typedef struct gm_buf {
     size_t cap; /* bytes allocated */
     size_t max; /* largest len allowed */
     int status; /* GM_BUF_OK or the first failure */
+    /* The memory budget the allocation is taken from (api/budget.h): the
+     * one bound to the thread at init, or NULL; charged = bytes taken. */
+    struct gm_budget *budget;
+    size_t charged;
 } gm_buf;
 
-/* Initialises an empty buffer that may grow to max bytes; allocates nothing. */
+/* Initialises an empty buffer that may grow to max bytes; allocates nothing.
+ * Its growth draws on the memory budget bound to this thread, if any (a
+ * refusal is GM_BUF_NOMEM). */
 void gm_buf_init(gm_buf *b, size_t max);
 
 /* Releases the data and resets the buffer to empty (status GM_BUF_OK). */
@@ -44,7 +50,8 @@ int gm_buf_puts(gm_buf *b, const char *s);
 int gm_buf_putc(gm_buf *b, char c);
 
 /* Hands the data over to the caller, who frees it with free(); *len gets
- * the length.  Returns NULL (and frees the data) if the buffer is in a
+ * the length.  The budget gets its bytes back: the caller counts what it
+ * keeps.  Returns NULL (and frees the data) if the buffer is in a
  * failed state; an empty buffer gives a malloc'ed "".  The buffer is left
  * empty and may be reused. */
 char *gm_buf_take(gm_buf *b, size_t *len);

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "api/budget.h"
 #include "core/limits.h"
 #include "core/mixture.h"
 #include "json_strict.h"
@@ -734,6 +735,7 @@ cJSON *gm_request_read_json(const char *body, size_t length, gm_problem *p)
         return NULL;
     }
     const char *end = NULL;
+    gm_budget_refused_here(); /* cleared: a refusal from now on is the parse's */
     cJSON *root = cJSON_ParseWithLengthOpts(body, length, &end, 0);
     size_t at = end != NULL && end >= body ? (size_t)(end - body) : 0;
     if (root != NULL) {
@@ -743,6 +745,12 @@ cJSON *gm_request_read_json(const char *body, size_t length, gm_problem *p)
         if (at == length)
             return root;
         cJSON_Delete(root);
+    }
+    if (gm_budget_refused_here()) {
+        gm_problem_set(p, 503, "overloaded", "Server overloaded",
+                       "the server holds as much memory for requests as it may (--max-memory) "
+                       "and could not read this body; retry later");
+        return NULL;
     }
     /* The strict checker accepted the text, so this is cJSON running out of
      * memory or disagreeing with RFC 8259; either way nothing to compute. */

@@ -16,6 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "api/budget.h"
 #include "api/example.h"
 #include "api/handle.h"
 #include "api/openapi.h"
@@ -40,7 +41,7 @@ struct gm_server {
     gm_guard *guard;        /* the request deadline */
     gm_linger *linger;      /* drains connections answered before their body */
     atomic_size_t inflight; /* requests between their head and completion */
-    atomic_size_t mem_used; /* request bodies and replies held, bytes (--max-memory) */
+    gm_budget budget;       /* memory held by requests (--max-memory; api/budget.h) */
     atomic_int stopping;
     char address[80];
     char *version_body;
@@ -68,13 +69,8 @@ int gm_server_stopping(gm_server *srv) { return atomic_load(&srv->stopping); }
  * --max-memory.  Returns 0, or -1 (nothing accounted) past it. */
 static int mem_take(gm_request *rq, size_t n)
 {
-    gm_server *srv = rq->srv;
-    size_t max = srv->cfg->max_memory;
-    size_t used = atomic_load(&srv->mem_used);
-    do {
-        if (n > max || used > max - n)
-            return -1;
-    } while (!atomic_compare_exchange_weak(&srv->mem_used, &used, used + n));
+    if (gm_budget_take(&rq->srv->budget, n) != 0)
+        return -1;
     rq->mem += n;
     return 0;
 }
@@ -82,7 +78,7 @@ static int mem_take(gm_request *rq, size_t n)
 /* Gives back everything rq holds in the account. */
 static void mem_release(gm_request *rq)
 {
-    atomic_fetch_sub(&rq->srv->mem_used, rq->mem);
+    gm_budget_give(&rq->srv->budget, rq->mem);
     rq->mem = 0;
 }
 
@@ -100,13 +96,19 @@ static void job_run(void *arg)
     memset(&opts, 0, sizeof opts);
     opts.format = rq->format;
     opts.compute_seconds = rq->srv->cfg->compute_seconds;
+    /* Every buffer the api grows for this request draws on the budget. */
+    gm_budget *budget = &rq->srv->budget;
+    gm_budget_bind(budget);
     if (rq->format == GM_FORMAT_NDJSON) {
         /* A sweep sent point by point as it is computed (server/stream.c);
          * rq is the connection's again once it has started.  Its body is
          * freed there, and the stream's lines are held only until sent. */
-        mem_release(rq);
-        if (gm_stream_sweep(rq, &opts))
+        size_t body_charge = rq->mem;
+        rq->mem = 0;
+        if (gm_stream_sweep(rq, &opts, budget, body_charge)) {
+            gm_budget_bind(NULL);
             return;
+        }
     } else {
         gm_api_handle(rq->route->endpoint, rq->body.data != NULL ? rq->body.data : "", rq->body.len,
                       &opts, &rq->reply);
@@ -114,8 +116,9 @@ static void job_run(void *arg)
     gm_body_free(&rq->body);
     /* The body is gone, the reply is held until sent: it counts from now
      * on, even past the limit (it is computed; new requests wait). */
+    gm_budget_bind(NULL);
     mem_release(rq);
-    atomic_fetch_add(&rq->srv->mem_used, rq->reply.length);
+    gm_budget_force(budget, rq->reply.length);
     rq->mem = rq->reply.length;
     atomic_store(&rq->phase, GM_RQ_REPLY);
     MHD_resume_connection(rq->conn);
@@ -614,7 +617,7 @@ gm_server *gm_server_start(const gm_config *cfg, char *err, size_t errlen)
     }
     srv->cfg = cfg;
     atomic_init(&srv->inflight, 0);
-    atomic_init(&srv->mem_used, 0);
+    gm_budget_init(&srv->budget, cfg->max_memory);
     atomic_init(&srv->stopping, 0);
 
     struct sockaddr_storage ss;

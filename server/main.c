@@ -4,12 +4,14 @@
  * SIGTERM; then stops accepting, lets the requests in flight finish (up to
  * --shutdown-seconds; a second signal cuts the wait short) and exits 0. */
 #include <gsl/gsl_errno.h>
+#include <malloc.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
+#include "api/budget.h"
 #include "server/config.h"
 #include "server/http.h"
 #include "server/log.h"
@@ -45,6 +47,16 @@ int main(int argc, char **argv)
      * the server down.  Off before any thread starts; every status is
      * checked by the callers. */
     gsl_set_error_handler_off();
+    /* Parse trees count in --max-memory (api/budget.h). */
+    gm_budget_cjson_hooks();
+    /* --max-memory bounds what requests hold; for the process's memory to
+     * follow, freed blocks must go back to the kernel.  glibc raises its
+     * mmap threshold after each large free (up to 32 MiB), and blocks below
+     * it stay in the heap once freed: fixed at 256 KiB, every large buffer
+     * (bodies, renders, collectors, stream buffers) is mapped and unmapped
+     * on its own. */
+    mallopt(M_MMAP_THRESHOLD, 256 << 10);
+    mallopt(M_TRIM_THRESHOLD, 1 << 20);
     signal(SIGPIPE, SIG_IGN);
 
     /* Every thread started from here inherits the blocked signals, so they

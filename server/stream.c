@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "api/budget.h"
 #include "api/sweep.h"
 #include "server/body.h"
 #include "server/request.h"
@@ -24,9 +25,11 @@ typedef struct gm_stream {
     int gone;      /* the response is freed: nobody reads any more */
     int suspended; /* the reader suspended the connection, waiting for data */
     int refs;      /* producer + response */
+    gm_budget *budget; /* cap bytes are taken from it */
 } gm_stream;
 
-static gm_stream *stream_new(struct MHD_Connection *conn, const char *content_type)
+static gm_stream *stream_new(struct MHD_Connection *conn, const char *content_type,
+                             gm_budget *budget)
 {
     gm_stream *st = calloc(1, sizeof *st);
     if (st == NULL)
@@ -38,6 +41,7 @@ static gm_stream *stream_new(struct MHD_Connection *conn, const char *content_ty
     st->conn = conn;
     st->content_type = content_type;
     st->refs = 2;
+    st->budget = budget;
     return st;
 }
 
@@ -49,6 +53,7 @@ static void stream_unref_locked(gm_stream *st)
     if (last) {
         pthread_mutex_destroy(&st->lock);
         free(st->data);
+        gm_budget_give(st->budget, st->cap);
         free(st);
     }
 }
@@ -68,9 +73,14 @@ static int stream_append_locked(gm_stream *st, const char *data, size_t n)
         while (cap < st->len + n)
             cap *= 2;
         if (cap > st->cap) {
-            char *p = realloc(st->data, cap);
-            if (p == NULL)
+            /* reserve before allocate: past --max-memory the stream ends */
+            if (gm_budget_take(st->budget, cap - st->cap) != 0)
                 return -1;
+            char *p = realloc(st->data, cap);
+            if (p == NULL) {
+                gm_budget_give(st->budget, cap - st->cap);
+                return -1;
+            }
             st->data = p;
             st->cap = cap;
         }
@@ -154,14 +164,16 @@ void gm_stream_abandon(gm_stream *st)
         stream_free(st);
 }
 
-int gm_stream_sweep(gm_request *rq, const gm_api_options *opts)
+int gm_stream_sweep(gm_request *rq, const gm_api_options *opts, gm_budget *budget,
+                    size_t body_charge)
 {
     gm_sweep *sw =
         gm_sweep_open(rq->body.data != NULL ? rq->body.data : "", rq->body.len, opts, &rq->reply);
+    gm_body_free(&rq->body);
+    gm_budget_give(budget, body_charge);
     if (sw == NULL)
         return 0;
-    gm_body_free(&rq->body);
-    gm_stream *st = stream_new(rq->conn, gm_sweep_content_type(sw));
+    gm_stream *st = stream_new(rq->conn, gm_sweep_content_type(sw), budget);
     if (st == NULL) {
         gm_sweep_free(sw);
         gm_api_problem_reply(&rq->reply, 503, "out-of-memory", "Out of memory",

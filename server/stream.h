@@ -26,7 +26,13 @@ struct gm_stream;
  * connection to the stream (phase GM_RQ_STREAM, connection resumed),
  * computes the sweep into it and returns 1; the caller must not touch rq
  * after that. */
-int gm_stream_sweep(struct gm_request *rq, const gm_api_options *opts);
+struct gm_budget;
+/* The stream's buffer draws on budget (the server's --max-memory account):
+ * when it refuses, the stream ends there (the producer's write fails, as
+ * when the client goes away).  body_charge: what rq's body holds in the
+ * budget, given back once the body is freed. */
+int gm_stream_sweep(struct gm_request *rq, const gm_api_options *opts, struct gm_budget *budget,
+                    size_t body_charge);
 
 /* Called by the request handler in phase GM_RQ_STREAM: queues the
  * streaming response (200, application/x-ndjson).  Returns the result of

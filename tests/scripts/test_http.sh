@@ -342,8 +342,8 @@ t12() {
 check "environment: GRANMIXD_CORS_ORIGINS=* and GRANMIXD_MAX_BODY=256 apply" t12
 stop "$PID"
 
-start memory --max-memory 1k && P=$PORT
-{ cat "$tmp/example.b"; head -c 1500 /dev/zero | tr '\0' ' '; } >"$tmp/padded.json"
+start memory --max-memory 64k && P=$PORT
+{ cat "$tmp/example.b"; head -c 70000 /dev/zero | tr '\0' ' '; } >"$tmp/padded.json"
 c1=$(req mem1 -H 'Content-Type: application/json' --data-binary @"$tmp/example.b" "http://127.0.0.1:$P/v1/msd")
 c2=$(req mem2 -H 'Content-Type: application/json' --data-binary @"$tmp/padded.json" "http://127.0.0.1:$P/v1/msd")
 c3=$(req mem3 -H 'Transfer-Encoding: chunked' -H 'Content-Type: application/json' --data-binary @"$tmp/padded.json" "http://127.0.0.1:$P/v1/msd")

@@ -18,6 +18,8 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "api/budget.h"
+#include "api/buf.h"
 #include "server/body.c"
 #include "server/compute.c"
 #include "server/config.c"
@@ -124,6 +126,54 @@ static void test_hosts(void **state)
     assert_true(gm_hosts_allowed(&h, "evil.example"));
     gm_hosts_free(&h);
     assert_false(gm_hosts_allowed(&h, "evil.example"));
+}
+
+/* The memory budget: buffers on a bound thread take before they grow,
+ * fail past the limit, and give everything back when freed or taken. */
+static void test_budget(void **state)
+{
+    (void)state;
+    gm_budget budget;
+    gm_budget_init(&budget, 4096);
+    gm_budget_bind(&budget);
+    gm_buf a, b;
+    gm_buf_init(&a, 1 << 20);
+    gm_buf_init(&b, 1 << 20);
+    gm_budget_bind(NULL);
+    char chunk[1000];
+    memset(chunk, 'x', sizeof chunk);
+    assert_int_equal(gm_buf_append(&a, chunk, sizeof chunk), GM_BUF_OK);
+    assert_int_equal(gm_budget_used(&budget), a.cap);
+    assert_int_equal(gm_buf_append(&b, chunk, sizeof chunk), GM_BUF_OK);
+    /* a grows to 4096 and more: refused, nothing taken, nothing allocated */
+    size_t before = gm_budget_used(&budget), cap = a.cap;
+    for (int i = 0; i < 4 && a.status == GM_BUF_OK; i++)
+        gm_buf_append(&a, chunk, sizeof chunk);
+    assert_int_equal(a.status, GM_BUF_NOMEM);
+    assert_true(gm_budget_used(&budget) <= 4096);
+    assert_true(gm_budget_used(&budget) >= before);
+    assert_true(a.cap >= cap);
+    gm_buf_free(&a);
+    assert_int_equal(gm_budget_used(&budget), b.cap);
+    size_t len;
+    char *data = gm_buf_take(&b, &len);
+    assert_non_null(data);
+    assert_int_equal(len, sizeof chunk);
+    assert_int_equal(gm_budget_used(&budget), 0); /* the taker counts what it keeps */
+    free(data);
+    /* take, force past the limit, give */
+    assert_int_equal(gm_budget_take(&budget, 4000), 0);
+    assert_int_equal(gm_budget_take(&budget, 100), -1);
+    gm_budget_force(&budget, 100);
+    assert_int_equal(gm_budget_used(&budget), 4100);
+    gm_budget_give(&budget, 4100);
+    assert_int_equal(gm_budget_used(&budget), 0);
+    /* unbound: not counted */
+    gm_buf c;
+    gm_buf_init(&c, 1 << 20);
+    assert_int_equal(gm_buf_append(&c, chunk, sizeof chunk), GM_BUF_OK);
+    assert_int_equal(gm_budget_used(&budget), 0);
+    gm_buf_free(&c);
 }
 
 static void test_body_ceiling(void **state)
@@ -349,7 +399,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_accept),       cmocka_unit_test(test_content_type),
-        cmocka_unit_test(test_hosts),
+        cmocka_unit_test(test_hosts),        cmocka_unit_test(test_budget),
         cmocka_unit_test(test_body_ceiling), cmocka_unit_test(test_cors),
         cmocka_unit_test(test_request_id),   cmocka_unit_test(test_connection_limits),
         cmocka_unit_test(test_pool_bound),   cmocka_unit_test(test_config),
