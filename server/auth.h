@@ -3,8 +3,10 @@
  *
  * Off unless a token is configured: from the file named by --token-file
  * (GRANMIXD_TOKEN_FILE), else from the variable GRANMIXD_TOKEN.  With a
- * token, every request but GET/HEAD /healthz (for health checks) and
- * OPTIONS (CORS preflights carry no credentials) needs the header
+ * token, every request but GET/HEAD /healthz (for health checks), OPTIONS
+ * (CORS preflights carry no credentials) and GET/HEAD of the dashboard's
+ * own files (the same for everyone, no data; the page then asks for the
+ * token: server/http.c) needs the header
  *
  *     Authorization: Bearer <token>
  *

@@ -243,13 +243,19 @@ static int request_head(gm_request *rq, const gm_framing *f)
 
     /* Bearer token, when configured (server/auth.h): before the route, so
      * that an unauthenticated client learns nothing of what is served. */
-    int auth = gm_auth_check(
-        &cfg->auth, rq->method, rq->path,
-        MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_AUTHORIZATION));
+    rq->route = gm_route_find(rq->path);
+    /* The dashboard's own files are the same for everyone and hold no
+     * data: served without a token, so that the page can ask for one. */
+    int open_page = rq->route != NULL && rq->route->kind == GM_ROUTE_STATIC &&
+                    (strcmp(rq->method, MHD_HTTP_METHOD_GET) == 0 ||
+                     strcmp(rq->method, MHD_HTTP_METHOD_HEAD) == 0);
+    int auth = open_page ? GM_AUTH_OK
+                         : gm_auth_check(&cfg->auth, rq->method, rq->path,
+                                         MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND,
+                                                                     MHD_HTTP_HEADER_AUTHORIZATION));
     if (auth != GM_AUTH_OK)
         return gm_auth_respond(rq, auth);
 
-    rq->route = gm_route_find(rq->path);
     if (rq->route == NULL) {
         return gm_respond_problem(rq, MHD_HTTP_NOT_FOUND, "not-found", "Not found",
                                   "No resource at this path; GET /openapi.json lists them.", NULL);

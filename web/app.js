@@ -287,11 +287,57 @@
     state.msdPlot = new uPlot(opts, data, el);
   }
 
+  /* ---- the bearer token (granmixd --token-file) -------------------------- */
+  // Kept for this tab only (sessionStorage), never put in a URL; sent as
+  // Authorization: Bearer on every call to the API.
+
+  const TOKEN_KEY = 'granmix-token';
+
+  function token() {
+    try {
+      return sessionStorage.getItem(TOKEN_KEY) || '';
+    } catch (e) {
+      return '';
+    }
+  }
+
+  function api(path, init) {
+    const opts = Object.assign({}, init || {});
+    const headers = new Headers(opts.headers || {});
+    const t = token();
+    if (t) headers.set('Authorization', 'Bearer ' + t);
+    opts.headers = headers;
+    return fetch(path, opts);
+  }
+
+  function tokenNeeded(res) {
+    if (res.status !== 401) return false;
+    setStatus($('token-status'), token() ? 'the server refused this token' :
+      'this server needs a token: enter it here', 'error');
+    $('token').focus();
+    return true;
+  }
+
+  function watchToken(reload) {
+    const field = $('token');
+    field.value = token();
+    field.addEventListener('change', () => {
+      try {
+        if (field.value.trim()) sessionStorage.setItem(TOKEN_KEY, field.value.trim());
+        else sessionStorage.removeItem(TOKEN_KEY);
+      } catch (e) { /* storage off: the token lasts until the page is left */ }
+      setStatus($('token-status'), '', '');
+      reload();
+    });
+  }
+
   /* ---- talking to the API ---------------------------------------------- */
 
   function curlFor(path, body, accept) {
     const json = JSON.stringify(body).replace(/'/g, "'\\''");
+    // the token itself stays out of the copied text
     return 'curl -s' + (accept ? ' -N -H \'Accept: ' + accept + '\'' : '') +
+      (token() ? ' -H "Authorization: Bearer $GRANMIX_TOKEN"' : '') +
       ' -H \'Content-Type: application/json\' \\\n  -d \'' + json + '\' \\\n  ' +
       location.origin + path;
   }
@@ -316,7 +362,7 @@
     const t0 = performance.now();
     let res;
     try {
-      res = await fetch('/v1/msd', {
+      res = await api('/v1/msd', {
         method: 'POST',
         headers: { 'Content-Type': 'application/json', Accept: 'application/json' },
         body: JSON.stringify(req),
@@ -327,6 +373,7 @@
     }
     const doc = await res.json();
     if (!res.ok) {
+      tokenNeeded(res);
       const placed = showProblem(doc, main, $('problem'));
       setStatus($('status'), doc.title + (placed ? ' (see the marked fields)' : ''), 'error');
       return;
@@ -397,7 +444,7 @@
     setStatus(status, 'starting…', 'busy');
     let res;
     try {
-      res = await fetch('/v1/sweep', {
+      res = await api('/v1/sweep', {
         method: 'POST',
         headers: { 'Content-Type': 'application/json', Accept: 'application/x-ndjson' },
         body: JSON.stringify(sweep),
@@ -407,6 +454,7 @@
       return;
     }
     if (!res.ok) {
+      tokenNeeded(res);
       const doc = await res.json();
       showProblem(doc, panel, $('sweep-problem'));
       setStatus(status, doc.title, 'error');
@@ -505,9 +553,16 @@
     $('sw-from').value = '0.9';
     $('sw-to').value = '-0.99';
     $('sw-points').value = '40';
+    watchToken(loadExample);
+    await loadExample();
+  }
+
+  async function loadExample() {
     let example;
     try {
-      example = await (await fetch('/v1/example')).json();
+      const res = await api('/v1/example');
+      if (tokenNeeded(res)) return;
+      example = await res.json();
     } catch (e) {
       example = {
         species: [{ name: 'small', mass: 1, diameter: 1, density: 0.001, inertia: 0.4 }],

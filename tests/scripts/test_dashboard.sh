@@ -3,23 +3,27 @@
 # granmixd from $GM_BIN, Debian's /usr/bin/chromium driven by playwright-core.
 # Installs what is missing first: chromium with apt-get (as root; `make test`
 # has tried already), playwright-core with `npm ci` from the committed
-# package-lock.json (offline once installed).  Skipped, with a message that
-# says why, only when Chromium cannot be installed.  The node test runner
-# prints the summary.
+# package-lock.json (offline once installed).  When Chromium cannot be
+# installed the suite fails (it did not run).  Two files: the dashboard
+# itself (dashboard.test.mjs) and hostile pages plus the dashboard behind a
+# token (hostile.test.mjs).  Ends with "N passed, M failed".
 set -u
 root=$(cd "$(dirname "$0")/../.." && pwd)
 GM_BIN=${GM_BIN:-$root/bin}
 dir=$root/tests/browser
 
-if [ ! -x /usr/bin/chromium ] && [ "$(id -u)" = 0 ]; then
+chromium=${GM_CHROMIUM:-/usr/bin/chromium}
+export GM_CHROMIUM=$chromium
+if [ ! -x "$chromium" ] && [ "$chromium" = /usr/bin/chromium ] && [ "$(id -u)" = 0 ]; then
     echo "# installing chromium"
     { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
         --no-install-recommends chromium; } >/dev/null 2>&1
 fi
-if [ ! -x /usr/bin/chromium ]; then
-    echo "# SKIP dashboard browser test: Debian's chromium is not installed and cannot be" \
-         "(run 'sudo apt-get install chromium')"
-    exit 0
+if [ ! -x "$chromium" ]; then
+    # Not a skip: a suite that did not run has not passed.
+    echo "not ok - $chromium is not there and cannot be installed (run 'sudo apt-get install chromium')"
+    echo "0 passed, 1 failed"
+    exit 1
 fi
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
     echo "not ok - node and npm are needed for the browser test (Node.js 20)"
@@ -38,4 +42,15 @@ if ! locked; then
         exit 1
     fi
 fi
-cd "$root" && GM_BIN=$GM_BIN timeout 120 node --test "$dir/dashboard.test.mjs"
+cd "$root" || exit 1
+GM_BIN=$GM_BIN timeout 180 node --test --test-reporter=tap "$dir/dashboard.test.mjs" \
+    "$dir/hostile.test.mjs" >"${TMPDIR:-/tmp}/granmix-browser.$$" 2>&1
+rc=$?
+cat "${TMPDIR:-/tmp}/granmix-browser.$$"
+passed=$(sed -n 's/^# pass \([0-9]*\)$/\1/p' "${TMPDIR:-/tmp}/granmix-browser.$$" | tail -1)
+failed=$(sed -n 's/^# fail \([0-9]*\)$/\1/p' "${TMPDIR:-/tmp}/granmix-browser.$$" | tail -1)
+rm -f "${TMPDIR:-/tmp}/granmix-browser.$$"
+# a run that stopped early (timeout, crash) has a failure even if no test says so
+[ "$rc" != 0 ] && [ "${failed:-0}" = 0 ] && failed=1
+echo "${passed:-0} passed, ${failed:-1} failed"
+[ "$rc" = 0 ] && [ "${failed:-1}" = 0 ]

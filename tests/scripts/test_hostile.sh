@@ -72,8 +72,11 @@ c_404=$(req a_404 "$A/no/such/path")
 c_post=$(req a_post -H 'Content-Type: application/json' --data-binary @"$tmp/example.json" "$A/v1/msd")
 c_post_ok=$(req a_post_ok -H "Authorization: Bearer $TOKEN" -H 'Content-Type: application/json' --data-binary @"$tmp/example.json" "$A/v1/msd")
 c_opt=$(req a_opt -X OPTIONS "$A/v1/msd")
-t_auth_open() { test "$c_h" = 200 -a "$c_opt" = 204; }
-check "token: GET /healthz and OPTIONS stay open" t_auth_open
+c_page=$(req a_page "$A/")
+c_pagejs=$(req a_pagejs "$A/web/app.js")
+c_pagepost=$(req a_pagepost -X POST "$A/")
+t_auth_open() { test "$c_h" = 200 -a "$c_opt" = 204 -a "$c_page" = 200 -a "$c_pagejs" = 200 -a "$c_pagepost" = 401; }
+check "token: GET /healthz, OPTIONS and the dashboard's files stay open (a POST to / does not)" t_auth_open
 t_auth_missing() {
     is_problem a_none 401 unauthorized && test "$(hdr a_none WWW-Authenticate)" = 'Bearer realm="granmixd"' &&
         is_problem a_basic 401 unauthorized && is_problem a_404 401 unauthorized &&
