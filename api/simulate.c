@@ -1,9 +1,11 @@
 /* The simulate endpoint (see simulate.h): the msd request path, then the
  * simulation of the solved scene, rendered after the theory. */
+#define _GNU_SOURCE /* sched_getaffinity, CPU_COUNT */
 #include "simulate.h"
 
 #include <cJSON.h>
 #include <math.h>
+#include <sched.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -194,8 +196,13 @@ static void gm_render_simulation(const gm_request *req, const gm_simulate_option
 
 /* ---- the endpoint ------------------------------------------------------- */
 
+/* The processors this process may run on: its CPU affinity (taskset, a
+ * container's cpuset), else the processors online. */
 static size_t gm_online_processors(void)
 {
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0)
+        return (size_t)CPU_COUNT(&set);
     long n = sysconf(_SC_NPROCESSORS_ONLN);
     return n > 0 ? (size_t)n : 1;
 }
@@ -320,6 +327,7 @@ void gm_simulate_handle(const char *body, size_t length, const gm_api_options *o
     params.particles = so.particles;
     params.replicas = so.replicas;
     params.seed = so.seed;
+    params.threads = threads; /* the count the estimate used */
     params.deadline = deadline;
     if (opts != NULL && opts->progress != NULL) {
         params.progress = opts->progress;

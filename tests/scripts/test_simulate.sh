@@ -90,10 +90,12 @@ for k, sp in enumerate(d["simulation"]["species"]):
         assert abs(sp["msd"][j] / th["msd"][j] - 1) < 0.1, (k, j)
 '
 
-# 2. same seed, same bytes (the threads used do not matter); another seed differs
+# 2. same seed, same bytes; another seed differs.
 "$bin/granmix" simulate "$tmp/sim.json" >"$tmp/sim2.out" 2>/dev/null
 "$bin/granmix" simulate "$tmp/sim12.json" >"$tmp/sim12.out" 2>/dev/null
 if cmp -s "$tmp/sim.out" "$tmp/sim2.out"; then ok "same seed, same bytes"; else no "same seed, same bytes"; fi
+# on 1 and on 2 threads: section 6, through the server (its compute budget
+# makes a run too large refused, with the thread count in the message).
 check "another seed, another simulation, the same theory" '
 a = open(tmp + "/sim.out").read(); b = open(tmp + "/sim12.out").read()
 i, j = a.rindex(",\"simulation\":"), b.rindex(",\"simulation\":")
@@ -209,6 +211,46 @@ assert '$code' == '422' and d['type'].endswith('/simulation-too-large'), d
 assert 'budget' in d['detail']
 assert $t1 - $t0 < 1.5
 "
+fi
+
+# 7. same seed, same bytes whatever the threads used.  The simulation runs
+#    on as many threads as the processors it may use (at most one per
+#    replica): a server under taskset -c 0 has one, under -c 0,1 two; the
+#    refusal of a run past the budget names the thread count, which shows
+#    that it did change.
+tset_port() { # NAME CPUS: starts granmixd under taskset, prints its port
+    taskset -c "$2" "$bin/granmixd" --port 0 --compute-seconds 2 --access-log off >/dev/null 2>"$tmp/$1.log" &
+    echo $! >"$tmp/$1.pid"
+    for _ in $(seq 50); do
+        p=$(sed -n 's/^granmixd listening on 127\.0\.0\.1:\([0-9][0-9]*\)$/\1/p' "$tmp/$1.log")
+        [ -n "$p" ] && { echo "$p"; return 0; }
+        sleep 0.1
+    done
+    return 1
+}
+if [ "$(nproc)" -ge 2 ] && command -v taskset >/dev/null &&
+    p1=$(tset_port one 0) && p2=$(tset_port two 0,1); then
+    big="{$base, \"simulation\": {\"particles\": 2000000, \"replicas\": 64}}"
+    for n in 1 2; do
+        p=$p1; [ $n = 2 ] && p=$p2
+        curl -s -H 'Content-Type: application/json' --data-binary @"$tmp/sim.json" \
+            "http://127.0.0.1:$p/v1/simulate" >"$tmp/sim_t$n.out"
+        curl -s -H 'Content-Type: application/json' --data-binary "$big" \
+            "http://127.0.0.1:$p/v1/simulate" >"$tmp/huge_t$n.out"
+    done
+    kill "$(cat "$tmp/one.pid")" "$(cat "$tmp/two.pid")" 2>/dev/null
+    if grep -q 'on 1 threads' "$tmp/huge_t1.out" && grep -q 'on 2 threads' "$tmp/huge_t2.out"; then
+        ok "taskset -c 0: the simulation runs on 1 thread; -c 0,1: on 2"
+    else
+        no "taskset -c 0: the simulation runs on 1 thread; -c 0,1: on 2" "$(head -c 300 "$tmp/huge_t1.out")"
+    fi
+    if cmp -s "$tmp/sim_t1.out" "$tmp/sim.out" && cmp -s "$tmp/sim_t2.out" "$tmp/sim.out"; then
+        ok "same seed on 1 and on 2 threads: the same bytes"
+    else
+        no "same seed on 1 and on 2 threads: the same bytes"
+    fi
+else
+    no "same seed on 1 and on 2 threads" "needs 2 processors, taskset (util-linux) and the server"
 fi
 
 echo "$passed passed, $failed failed"

@@ -586,21 +586,27 @@ static void test_reproducible(void **state)
     double T_tr[2] = {1.0, 1.5}, T_rot[2] = {0.8, 1.2};
     double times[4] = {40, 0, 10, 20};
     gm_dsmc_params p = fig_like_params(mix, T_tr, T_rot, times, 4);
-    gm_dsmc_result a, b, c;
+    gm_dsmc_result a, b, d, c;
     p.threads = 1;
     assert_int_equal(gm_dsmc_run(&p, &a, NULL), GM_OK);
     p.threads = 2;
     assert_int_equal(gm_dsmc_run(&p, &b, NULL), GM_OK);
-    p.threads = 5;
+    p.threads = 5; /* the same seed: only the thread count changes */
+    assert_int_equal(gm_dsmc_run(&p, &d, NULL), GM_OK);
+    p.threads = 2; /* another seed, the same threads: other numbers */
     p.seed = 2025;
     assert_int_equal(gm_dsmc_run(&p, &c, NULL), GM_OK);
     size_t per = 2 * 4 * sizeof(double);
-    assert_memory_equal(a.T_tr, b.T_tr, per);
-    assert_memory_equal(a.T_rot, b.T_rot, per);
-    assert_memory_equal(a.msd, b.msd, per);
-    assert_memory_equal(a.msd_err, b.msd_err, per);
-    assert_memory_equal(a.vacf, b.vacf, per);
-    assert_true(a.collisions == b.collisions && a.candidates == b.candidates);
+    const gm_dsmc_result *same[2] = {&b, &d};
+    for (int k = 0; k < 2; k++) {
+        const gm_dsmc_result *r = same[k];
+        assert_memory_equal(a.T_tr, r->T_tr, per);
+        assert_memory_equal(a.T_rot, r->T_rot, per);
+        assert_memory_equal(a.msd, r->msd, per);
+        assert_memory_equal(a.msd_err, r->msd_err, per);
+        assert_memory_equal(a.vacf, r->vacf, per);
+        assert_true(a.collisions == r->collisions && a.candidates == r->candidates);
+    }
     assert_true(memcmp(a.msd, c.msd, per) != 0);
     assert_int_equal(a.particles, 600);
     assert_int_equal(a.replicas, 5);
@@ -614,6 +620,7 @@ static void test_reproducible(void **state)
     assert_true(a.T_tr_err[0] > 0 && isfinite(a.T_tr_err[0]));
     gm_dsmc_result_free(&a);
     gm_dsmc_result_free(&b);
+    gm_dsmc_result_free(&d);
     gm_dsmc_result_free(&c);
     gm_dsmc_result_free(&c); /* emptied: a no-op */
     gm_mixture_free(mix);
