@@ -258,9 +258,29 @@ static void test_pair_restitution_uniform(void **state)
         assert_true(ra[k] == rb[k]);
     }
     /* and a different pair value changes only the rates that involve it */
-    gm_mixture_set_pair_restitution(b, 1, 2, 0.9, 0.5, NULL);
+    gm_mixture_set_pair_restitution(b, 1, 2, 0.9, 0.2, NULL);
     gm_mixture_prepare(b, NULL);
     assert_true(b->eps[1 * 3 + 2] == 0.9 && b->eps[2 * 3 + 1] == 0.9);
+    gm_cooling_rates(b, T, Tr, xb, rb, NULL, NULL);
+    /* species 0 collides with 1 and 2 under the old values: the same bits */
+    assert_true(xb[0] == xa[0] && rb[0] == ra[0]);
+    /* species 1 and 2 cool at other rates, translational and rotational */
+    for (size_t k = 1; k < 3; k++) {
+        assert_true(xb[k] != xa[k]);
+        assert_true(rb[k] != ra[k]);
+    }
+    /* pair by pair: only (1,2) and (2,1) changed */
+    for (size_t k = 0; k < 3; k++)
+        for (size_t i = 0; i < 3; i++) {
+            int involved = (k == 1 && i == 2) || (k == 2 && i == 1);
+            double ta = gm_cooling_rate_tr_pair(a, k, i, T, Tr);
+            double tb = gm_cooling_rate_tr_pair(b, k, i, T, Tr);
+            double qa = gm_cooling_rate_rot_pair(a, k, i, T, Tr);
+            double qb = gm_cooling_rate_rot_pair(b, k, i, T, Tr);
+            if (involved ? ta == tb || qa == qb : ta != tb || qa != qb)
+                fail_msg("pair (%zu,%zu): tr %.17g then %.17g, rot %.17g then %.17g", k, i, ta,
+                         tb, qa, qb);
+        }
     gm_mixture_free(a);
     gm_mixture_free(b);
 }
