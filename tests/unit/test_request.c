@@ -261,15 +261,21 @@ static void test_strict_duplicates(void **state)
 static void test_strict_depth(void **state)
 {
     (void)state;
-    char s[200];
-    for (int depth = 31; depth <= 34; depth++) {
-        size_t n = 0;
-        for (int i = 0; i < depth; i++)
-            s[n++] = i % 2 ? '[' : '[';
-        for (int i = 0; i < depth; i++)
-            s[n++] = ']';
-        int rc = gm_json_check(s, n, NULL);
-        assert_int_equal(rc, depth <= GM_JSON_MAX_DEPTH ? GM_JSON_OK : GM_JSON_ESYNTAX);
+    char s[400];
+    /* arrays alone, then arrays and objects alternating (each level counts,
+     * whichever kind it is) */
+    for (int mixed = 0; mixed <= 1; mixed++) {
+        for (int depth = 31; depth <= 34; depth++) {
+            size_t n = 0;
+            for (int i = 0; i < depth; i++)
+                n += (size_t)snprintf(s + n, sizeof s - n, "%s", mixed && i % 2 ? "{\"a\":" : "[");
+            s[n++] = '1';
+            for (int i = depth - 1; i >= 0; i--)
+                s[n++] = mixed && i % 2 ? '}' : ']';
+            int rc = gm_json_check(s, n, NULL);
+            if (rc != (depth <= GM_JSON_MAX_DEPTH ? GM_JSON_OK : GM_JSON_ESYNTAX))
+                fail_msg("depth %d (%s): %d", depth, mixed ? "mixed" : "arrays", rc);
+        }
     }
     /* objects count too */
     char o[400];
