@@ -6,8 +6,9 @@
 Runs `GRANMIX sweep` on each case of tests/sweep/cases.json (all when none
 is named), with and without continuation, and compares every point with
 tests/sweep/references.json (mpmath, tests/sweep/make_references.py):
-T_tr, T_rot, tau_v, D, and for msd the partial and total MSD, each to a
-relative 1e-8; also D_k/D_1 for the Fig. 4 case.  Prints one "ok - " or
+T_tr, T_rot, tau_v, D, the cooling rate and tau0, and for msd the partial
+and total MSD, each to a relative 1e-8, with every list of the same length
+as the reference's; also D_k/D_1 for the Fig. 4 case.  Prints one "ok - " or
 "not ok - " line per case and mode; exit 1 on any failure.
 """
 
@@ -40,20 +41,36 @@ def compare(case, got, ref):
         if "response" not in p:
             return worst, "point %s failed: %s" % (r["index"], p["error"]["detail"])
         res, exp = p["response"], r["expected"]
+        # Lists are compared whole: a missing or extra element is a failure
+        # (zip alone would stop at the shorter one).
+        if len(res.get("species", [])) != len(exp["species"]):
+            return worst, "point %s: %d species, expected %d" % (
+                r["values"], len(res.get("species", [])), len(exp["species"]))
         pairs = []
         for k, (s, e) in enumerate(zip(res["species"], exp["species"])):
             for f in ("T_tr", "T_rot", "tau_v", "D"):
+                if f not in s:
+                    return worst, "point %s species %d: no %s" % (r["values"], k, f)
                 pairs.append(("species %d %s" % (k, f), s[f], e[f]))
             if "msd" in e:
+                if len(s.get("msd", [])) != len(e["msd"]):
+                    return worst, "point %s species %d: %d msd values, expected %d" % (
+                        r["values"], k, len(s.get("msd", [])), len(e["msd"]))
                 for j, (a, b) in enumerate(zip(s["msd"], e["msd"])):
                     pairs.append(("species %d msd[%d]" % (k, j), a, b))
             if case == "fig4_holdback" and k > 0:
                 pairs.append(("D_%d/D_1" % (k + 1), s["D"] / res["species"][0]["D"],
                               e["D"] / exp["species"][0]["D"]))
         if "msd_total" in exp:
+            if len(res.get("msd_total", [])) != len(exp["msd_total"]):
+                return worst, "point %s: %d msd_total values, expected %d" % (
+                    r["values"], len(res.get("msd_total", [])), len(exp["msd_total"]))
             for j, (a, b) in enumerate(zip(res["msd_total"], exp["msd_total"])):
                 pairs.append(("msd_total[%d]" % j, a, b))
-        pairs.append(("tau0", res["tau0"], exp["tau0"]))
+        for f in ("tau0", "cooling_rate"):
+            if f not in res:
+                return worst, "point %s: no %s" % (r["values"], f)
+            pairs.append((f, res[f], exp[f]))
         for what, a, b in pairs:
             d = rel(a, b)
             worst = max(worst, d)
