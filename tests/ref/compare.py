@@ -10,7 +10,8 @@
                                 exit status 1 if any case failed
 
 A number passes when |got - expected| <= rtol*|expected| + atol (rtol and
-atol per field name, from the case; atol defaults to 0).  An expected null
+atol per field name, from the case, rtol tightened to the accuracy the
+README claims for its category (CLAIMS); atol defaults to 0).  An expected null
 must be null; a missing field, a wrong length or a non-number fails.
 """
 
@@ -29,6 +30,19 @@ CATEGORIES = [
 ]
 GIVEN_SERIES = ("T_tr_series", "T_rot_series", "tau_v_series", "D_series", "msd", "msd_total")
 GIVEN_CATEGORY = "given-start series"
+# The accuracy README.md states, per category: a number must also be within
+# this relative distance of the reference, whatever looser rtol the case
+# file carries (its rtol is what the request asks for, 1e-10; this is what
+# the code achieves and what users are told).
+CLAIMS = {
+    "HCS temperatures": 5e-15,
+    "cooling rates, tau0": 1e-14,
+    "tau_v": 5e-15,
+    "D": 5e-15,
+    "closed-form msd": 5e-15,
+    "times (echo)": 1e-14,
+    GIVEN_CATEGORY: 2e-13,
+}
 
 
 def category(case, field):
@@ -123,7 +137,8 @@ class Checker:
             out.append("FAIL case=%s field=%s%s got=%s expected=%s"
                        % (cname, path, idx, fmt(gv)[:80], fmt(ev)))
             return
-        rtol = case.get("rtol", {}).get(field, 1e-10)
+        rtol = min(case.get("rtol", {}).get(field, 1e-10),
+                   CLAIMS.get(category(case, field), 1e-10))
         atol = case.get("atol", {}).get(field, 0.0)
         diff = abs(float(gv) - float(ev))
         rel = diff / abs(ev) if ev != 0 else (0.0 if diff == 0 else math.inf)
