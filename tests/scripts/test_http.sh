@@ -436,7 +436,13 @@ wait "$PID"
 rc=$?
 check "SIGTERM: stops accepting, finishes the request in flight, exits 0" \
     test "$out" = "status=200 refused=1" -a "$rc" = 0
-grep -q 'stopped' "$tmp/shut.log" || echo "#   no 'stopped' line in the log"
+check "SIGTERM: the log says it stopped, after the request in flight was answered" \
+    "$PY" -c "import json, sys
+lines = open('$tmp/shut.log').read().splitlines()
+stop = [i for i, l in enumerate(lines) if l == 'granmixd: stopped']
+msd = [i for i, l in enumerate(lines) if l.startswith('{') and json.loads(l)['path'] == '/v1/msd'
+       and json.loads(l)['status'] == 200]
+sys.exit(0 if len(stop) == 1 and stop[0] == len(lines) - 1 and msd and msd[0] < stop[0] else 1)"
 
 start shut2 --compute-seconds 1 && P=$PORT
 curl -s -m 30 -o "$tmp/shut2.b" -w '%{http_code}' -H 'Content-Type: application/json' --data-binary @"$tmp/slow.json" \
