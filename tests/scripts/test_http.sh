@@ -48,8 +48,8 @@ code=$(req openapi "$U/openapi.json")
 check "GET /openapi.json serves api/openapi.json byte for byte" \
     cmp -s "$tmp/openapi.b" "$root/api/openapi.json"
 
-check "OpenAPI examples: each documented status, each documented response" \
-    "$PY" "$HTTP/openapi_check.py" "$MAIN" "$root/api/openapi.json"
+check "OpenAPI examples: each documented status and response; HCS answers equal the mpmath reference" \
+    "$PY" "$HTTP/openapi_check.py" "$MAIN" "$root/api/openapi.json" 2>"$tmp/openapi_check.err"
 
 code=$(req example "$U/v1/example")
 check "GET /v1/example is the Fig. 1 ternary mixture" js example "
