@@ -184,9 +184,9 @@ validation: $(BINDIR)/granmix
 # ---- end of simulation ----------------------------------------------------------
 
 # ---- reliability: fuzzing, sanitizers, valgrind, load, hostile clients (issue 5) --
-# make fuzz              both libFuzzer targets (clang, ASan + UBSan; tests/fuzz/):
-#                        fuzz_api for FUZZ_SECONDS (default 600), fuzz_json for a
-#                        quarter of that, from the seed corpus tests/fuzz/corpus and
+# make fuzz              the libFuzzer targets (clang, ASan + UBSan; tests/fuzz/):
+#                        fuzz_api for FUZZ_SECONDS (default 600), fuzz_json and
+#                        fuzz_head (the HTTP request head, raw bytes) a quarter each, from the seed corpus tests/fuzz/corpus and
 #                        what earlier runs found (build-fuzz/corpus); a crash stops it
 #                        and leaves its input in build-fuzz/crashes/ (copy it to
 #                        tests/fuzz/regressions/api|json/ once fixed)
@@ -220,7 +220,10 @@ FUZZ_SMOKE_JSON_SECONDS ?= 15
 FUZZ_OPTS      := -timeout=10 -rss_limit_mb=2048 -max_len=16384 -print_final_stats=1 \
                   -dict=tests/fuzz/api.dict
 FUZZ_LIB_OBJ   := $(CORE_SRC:%.c=$(FUZZ_BUILD)/%.o) $(API_SRC:%.c=$(FUZZ_BUILD)/%.o)
-FUZZ_TARGETS   := api json
+FUZZ_TARGETS   := api json head
+# fuzz_head: the request head's checks (server/), over raw bytes
+FUZZ_HEAD_OBJ  := $(addprefix $(FUZZ_BUILD)/server/,headers.o hosts.o auth.o routes.o cors.o \
+                  reqid.o) $(FUZZ_BUILD)/web/assets.o
 SOAK_SECONDS   ?= 120
 VALGRIND       := valgrind -q --error-exitcode=99 --leak-check=full \
                   --errors-for-leak-kinds=definite,indirect,possible \
@@ -237,6 +240,11 @@ deps-rel:
 $(FUZZ_BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
+$(FUZZ_BUILD)/fuzz_head: tests/fuzz/fuzz_head.c $(FUZZ_HEAD_OBJ) $(FUZZ_LIB_OBJ)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer $^ -o $@ $(LDLIBS)
+$(FUZZ_BUILD)/web/assets.o: $(BUILD)/web/assets.c web/assets.h
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -c $< -o $@
 $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_LIB_OBJ)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer $^ -o $@ $(LDLIBS)
 # The same targets as plain programs (tests/fuzz/replay.c), with the main
@@ -262,10 +270,12 @@ endef
 fuzz: fuzz-build
 	$(call fuzz_run,api,$(FUZZ_SECONDS),$(FUZZ_BUILD)/corpus/api)
 	$(call fuzz_run,json,$(FUZZ_JSON_SECONDS),$(FUZZ_BUILD)/corpus/json)
+	$(call fuzz_run,head,$(FUZZ_JSON_SECONDS),$(FUZZ_BUILD)/corpus/head)
 fuzz-smoke: fuzz-build
 	@rm -rf $(FUZZ_BUILD)/smoke
 	$(call fuzz_run,api,$(FUZZ_SMOKE_SECONDS),$(FUZZ_BUILD)/smoke/api)
 	$(call fuzz_run,json,$(FUZZ_SMOKE_JSON_SECONDS),$(FUZZ_BUILD)/smoke/json)
+	$(call fuzz_run,head,$(FUZZ_SMOKE_JSON_SECONDS),$(FUZZ_BUILD)/smoke/head)
 # Each regression once (libFuzzer runs the files it is given), then the seeds.
 fuzz-regressions: fuzz-build
 	@for t in $(FUZZ_TARGETS); do \

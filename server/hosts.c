@@ -58,6 +58,21 @@ static int name_chars_ok(const char *s, size_t n)
     return 1;
 }
 
+/* A name's labels are not empty ("a..b", ".a" are no names); one final
+ * dot is allowed.  Bracketed addresses are left to inet_pton. */
+static int labels_ok(const char *s, size_t n)
+{
+    if (n > 0 && s[0] == '[')
+        return 1;
+    if (n == 0 || s[0] == '.')
+        return 0;
+    for (size_t i = 1; i < n; i++) {
+        if (s[i] == '.' && s[i - 1] == '.')
+            return 0;
+    }
+    return 1;
+}
+
 int gm_hosts_is_loopback(const char *host, size_t n)
 {
     char buf[GM_HOST_MAX + 1];
@@ -109,7 +124,7 @@ int gm_hosts_add(gm_hosts *hosts, const char *list, const char **why)
                 return -1;
             }
             if (split_host(name, len, &name_n, &port, &port_n) != 0 ||
-                !name_chars_ok(name, name_n)) {
+                !name_chars_ok(name, name_n) || !labels_ok(name, name_n)) {
                 *why = "must be a host name or address (IPv6 in brackets) with an optional "
                        ":port of 1 to 65535, or * for any";
                 return -1;
@@ -126,6 +141,11 @@ int gm_hosts_add(gm_hosts *hosts, const char *list, const char **why)
             for (size_t i = 0; i < n; i++)
                 copy[i] = (char)tolower((unsigned char)s[i]);
             copy[n] = '\0';
+            /* "name." is the same host as "name" (requests are compared
+             * without the dot too) */
+            size_t end = (size_t)(name - s) + name_n;
+            if (name_n > 1 && copy[end - 1] == '.')
+                memmove(copy + end - 1, copy + end, n - end + 1);
             hosts->names[hosts->n++] = copy;
         }
         const char *end = p + strcspn(p, ",");

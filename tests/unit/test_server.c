@@ -114,6 +114,9 @@ static void test_hosts(void **state)
     assert_true(gm_hosts_allowed(&h, "a.b.lab.example:1"));
     assert_false(gm_hosts_allowed(&h, "xlab.example"));
     assert_false(gm_hosts_allowed(&h, "evil.example"));
+    assert_int_equal(gm_hosts_add(&h, "dot.example.:81", &why), 0); /* found by fuzz_head */
+    assert_true(gm_hosts_allowed(&h, "dot.example:81"));
+    assert_true(gm_hosts_allowed(&h, "dot.example.:81"));
     assert_int_equal(gm_hosts_add(&h, "[fd00::5]", &why), 0);
     assert_true(gm_hosts_allowed(&h, "[fd00::5]:8080"));
     /* Bad entries. */
