@@ -91,7 +91,7 @@ scripts: $(BINDIR)/granmix $(BINDIR)/granmixd
 
 run: deps all
 	@echo "granmixd on http://127.0.0.1:8080 — try:"
-	@echo "  curl -s localhost:8080/v1/example | curl -s -d @- localhost:8080/v1/msd"
+	@echo "  curl -s localhost:8080/v1/example | curl -s -H 'Content-Type: application/json' -d @- localhost:8080/v1/msd"
 	./$(BINDIR)/granmixd --bind 127.0.0.1 --port 8080
 
 # Installs the Debian packages that are missing, when root; otherwise prints

@@ -1,7 +1,8 @@
 /* The example request served by GET /v1/example: the paper's Fig. 1
  * ternary mixture, ready to POST to any of the three endpoints
  *
- *   curl -s localhost:8080/v1/example | curl -s -d @- localhost:8080/v1/msd
+ *   curl -s localhost:8080/v1/example |
+ *     curl -s -H 'Content-Type: application/json' -d @- localhost:8080/v1/msd
  *
  * Masses 1, 100, 500; diameters 1, 100^(1/3), 500^(1/3) (equal material
  * density); number density 0.001 each; q = 0.4; epsilon = beta = 0.5; the

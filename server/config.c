@@ -126,7 +126,8 @@ static void print_help(FILE *out)
             "\n"
             "Endpoints: GET /healthz, /v1/version, /v1/example, /openapi.json;\n"
             "POST /v1/temperatures, /v1/diffusion, /v1/msd.  Try:\n"
-            "  curl -s localhost:8080/v1/example | curl -s -d @- localhost:8080/v1/msd\n"
+            "  curl -s localhost:8080/v1/example |\n"
+            "    curl -s -H 'Content-Type: application/json' -d @- localhost:8080/v1/msd\n"
             "SIGINT/SIGTERM: stop accepting, finish requests in flight, exit 0.\n",
             "--help", "--version");
 }
