@@ -18,14 +18,24 @@ if [ ! -x "$GM_BIN/granmixd" ]; then
     exit 1
 fi
 LIMIT=$((64 << 20))
+# A sanitizer's runtime holds shadow memory and a quarantine of freed blocks
+# (hundreds of MiB): the resident size says nothing about the account then.
+# Those builds check the answers only; the plain build (make test runs both)
+# checks the resident size.
+sanitized=0
+nm "$GM_BIN/granmixd" 2>/dev/null | grep -qE '__(asan|tsan)_init' && sanitized=1
 start mem --max-memory 64M --workers 8 --access-log off || { echo "0 passed, 1 failed"; exit 1; }
 for round in 1 2; do
     "$PY" "$HTTP/memory_load.py" "$PORT" "$PID" "$LIMIT" >"$tmp/m$round.json"
     sed 's/^/# /' "$tmp/m$round.json"
+    if [ "$sanitized" = 1 ]; then
+        echo "# round $round: sanitizer build, resident size not compared"
+    else
     check "round $round: sampled RSS within --max-memory plus the idle RSS" \
         "$PY" -c "import json,sys; d=json.load(open('$tmp/m$round.json'));
 print('#   peak %.1f MiB, idle %.1f MiB, limit %.0f MiB' % (d['peak_rss']/2**20, d['idle_rss']/2**20, d['limit']/2**20));
 idle = json.load(open('$tmp/m1.json'))['idle_rss']; sys.exit(0 if d['peak_rss'] <= idle + d['limit'] else 1)"
+    fi
     check "round $round: requests past the limit get 503 problems, the others 200" \
         "$PY" -c "import json,sys; r=json.load(open('$tmp/m$round.json'))['results'];
 ok = all(k.split()[1] == '200' or (k.split()[1] == '503' and len(k.split()) == 3 and
