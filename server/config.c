@@ -58,8 +58,8 @@ static const opt_def opts[] = {
      "largest request body, suffix k, M or G allowed (default 4M); larger: 413"},
     {"memory-limit", "GRANMIXD_MEMORY_LIMIT", OPT_BYTES, OFF(memory_limit), 8192, 16777216.0,
      "BYTES", "per-connection memory for the request line and headers (default 64k)"},
-    {"max-memory", "GRANMIXD_MAX_MEMORY", OPT_BYTES, OFF(max_memory), 1024, 68719476736.0,
-     "BYTES", "memory requests hold at once - bodies, parse trees, responses being written,\n"
+    {"max-memory", "GRANMIXD_MAX_MEMORY", OPT_BYTES, OFF(max_memory), 1024, 68719476736.0, "BYTES",
+     "memory requests hold at once - bodies, parse trees, responses being written,\n"
      "      sweep collectors, stream buffers (default 512M); past it requests get 503"},
     {"compute-seconds", "GRANMIXD_COMPUTE_SECONDS", OPT_SECONDS, OFF(compute_seconds), 1e-3, 3600,
      "SECONDS", "compute budget of one request (default 10); past it: 503"},

@@ -84,7 +84,9 @@ int gm_hosts_is_loopback(const char *host, size_t n)
         buf[--n] = '\0';
     if (strcasecmp(buf, "localhost") == 0)
         return 1;
-    if (n > 10 && strcasecmp(buf + n - 10, ".localhost") == 0)
+    static const char suffix[] = ".localhost";
+    size_t sn = sizeof suffix - 1;
+    if (n > sn && strncasecmp(host + (n - sn), suffix, sn) == 0)
         return 1;
     if (buf[0] == '[' && buf[n - 1] == ']') {
         buf[n - 1] = '\0';
@@ -158,8 +160,7 @@ int gm_hosts_add(gm_hosts *hosts, const char *list, const char **why)
 
 /* 1 when entry (as stored by gm_hosts_add) allows name[0..nn) with port
  * text port[0..pn) (pn 0: none given). */
-static int entry_allows(const char *entry, const char *name, size_t nn, const char *port,
-                        size_t pn)
+static int entry_allows(const char *entry, const char *name, size_t nn, const char *port, size_t pn)
 {
     int under = entry[0] == '.';
     const char *e = under ? entry + 1 : entry;

@@ -249,10 +249,11 @@ static int request_head(gm_request *rq, const gm_framing *f)
     int open_page = rq->route != NULL && rq->route->kind == GM_ROUTE_STATIC &&
                     (strcmp(rq->method, MHD_HTTP_METHOD_GET) == 0 ||
                      strcmp(rq->method, MHD_HTTP_METHOD_HEAD) == 0);
-    int auth = open_page ? GM_AUTH_OK
-                         : gm_auth_check(&cfg->auth, rq->method, rq->path,
-                                         MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND,
-                                                                     MHD_HTTP_HEADER_AUTHORIZATION));
+    int auth = open_page
+                   ? GM_AUTH_OK
+                   : gm_auth_check(&cfg->auth, rq->method, rq->path,
+                                   MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND,
+                                                               MHD_HTTP_HEADER_AUTHORIZATION));
     if (auth != GM_AUTH_OK)
         return gm_auth_respond(rq, auth);
 

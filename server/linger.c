@@ -89,8 +89,8 @@ static void *linger_main(void *arg)
         }
         for (size_t i = 0; i < l->slots; i++) {
             linger_slot *s = &l->table[i];
-            if (s->fd >= 0 && (now - s->start > GM_LINGER_SECONDS ||
-                               now - s->last > GM_LINGER_IDLE_SECONDS))
+            if (s->fd >= 0 &&
+                (now - s->start > GM_LINGER_SECONDS || now - s->last > GM_LINGER_IDLE_SECONDS))
                 slot_close(l, s);
         }
         pthread_mutex_unlock(&l->lock);

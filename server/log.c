@@ -69,9 +69,9 @@ void gm_log_access(const gm_access *a)
     gettimeofday(&tv, NULL);
     struct tm tm;
     gmtime_r(&tv.tv_sec, &tm);
-    snprintf(text, sizeof text, "{\"ts\":\"%04d-%02d-%02dT%02d:%02d:%02d.%03dZ\",\"method\":",
-             tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec,
-             (int)(tv.tv_usec / 1000));
+    snprintf(text, sizeof text,
+             "{\"ts\":\"%04d-%02d-%02dT%02d:%02d:%02d.%03dZ\",\"method\":", tm.tm_year + 1900,
+             tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, (int)(tv.tv_usec / 1000));
     gm_buf_puts(&b, text);
     put_string(&b, a->method, 16);
     gm_buf_puts(&b, ",\"path\":");
@@ -81,8 +81,7 @@ void gm_log_access(const gm_access *a)
     else
         snprintf(text, sizeof text, ",\"status\":null");
     gm_buf_puts(&b, text);
-    snprintf(text, sizeof text, ",\"bytes\":%zu,\"us\":%lld,\"request_id\":", a->bytes,
-             a->micros);
+    snprintf(text, sizeof text, ",\"bytes\":%zu,\"us\":%lld,\"request_id\":", a->bytes, a->micros);
     gm_buf_puts(&b, text);
     put_string(&b, a->request_id, 128);
     gm_buf_puts(&b, ",\"remote\":");

@@ -21,10 +21,10 @@ typedef struct gm_stream {
     const char *content_type; /* static */
     char *data;               /* pending bytes are data[off, len) */
     size_t len, cap, off;
-    int done;      /* the producer has written everything */
-    int gone;      /* the response is freed: nobody reads any more */
-    int suspended; /* the reader suspended the connection, waiting for data */
-    int refs;      /* producer + response */
+    int done;          /* the producer has written everything */
+    int gone;          /* the response is freed: nobody reads any more */
+    int suspended;     /* the reader suspended the connection, waiting for data */
+    int refs;          /* producer + response */
     gm_budget *budget; /* cap bytes are taken from it */
 } gm_stream;
 
