@@ -21,7 +21,7 @@
 
 #include <stddef.h>
 
-#define GM_LINGER_BYTES ((size_t)64 << 20)
+#define GM_LINGER_BYTES ((size_t)256 << 20)
 #define GM_LINGER_SECONDS 10.0
 #define GM_LINGER_IDLE_SECONDS 2.0
 

@@ -139,6 +139,7 @@ def main():
         '{"mass":1,"diameter":1,"density":0.001,"inertia":0.4}' for _ in range(100000)) +
         '],"restitution":{"normal":0.5,"tangential":0.5}}').encode()
     with_http_client('http.client 20 MB', port, big, json_h)
+    with_http_client('http.client 100 MB', port, b' ' * (100 * MB), json_h)
     with_http_client('http.client 100000 species', port, species, json_h)
     with_http_client('http.client text/plain 3 MB', port, b' ' * (3 * MB),
                      {'Content-Type': 'text/plain'})

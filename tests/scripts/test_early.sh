@@ -43,6 +43,7 @@ sys.exit(1)
 PYEOF
 }
 check "http.client posting 20 MB reads the 413 problem" expect 'http.client 20 MB' 413 payload-too-large
+check "http.client posting 100 MB reads the 413 problem" expect 'http.client 100 MB' 413 payload-too-large
 check "http.client posting 100 000 species reads the 413 problem" \
     expect 'http.client 100000 species' 413 payload-too-large
 check "http.client posting 3 MB of text/plain reads the 415 problem" \
@@ -62,8 +63,8 @@ check "http.client without the token, 20 MB: reads the 401 problem" \
     expect 'http.client no token 20 MB' 401 unauthorized
 check "urllib without the token, 20 MB: reads the 401 problem" \
     expect 'urllib no token 20 MB' 401 unauthorized
-check "draining is bounded in bytes: a 400 MB body is cut off" \
-    "$PY" -c "import json,sys; d=[json.loads(l) for l in open('$tmp/early.jsonl') if 'flood' in l][0]; sys.exit(0 if d['cut'] and d['sent'] < 200_000_000 else 1)"
+check "draining is bounded in bytes (256 MiB): a 400 MB body is cut off" \
+    "$PY" -c "import json,sys; d=[json.loads(l) for l in open('$tmp/early.jsonl') if 'flood' in l][0]; sys.exit(0 if d['cut'] and d['sent'] < 350_000_000 else 1)"
 check "draining is bounded in time: a client that stops sending is closed within 4 s" \
     "$PY" -c "import json,sys; d=[json.loads(l) for l in open('$tmp/early.jsonl') if l.startswith('{\"case\": \"stall\"')][0]; sys.exit(0 if d['closed'] and d['status'] == 413 else 1)"
 
