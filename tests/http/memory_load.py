@@ -75,6 +75,16 @@ def post(kind, port, body, accept='application/json', slow=False):
 
 def main():
     port, pid, limit = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+    # The idle baseline: the server after one small request of each kind
+    # (code paths, thread stacks and allocator arenas touched), with
+    # nothing in flight.
+    small = json.dumps({"endpoint": "msd", "base": dict(BASE, times={"from": 1, "to": 10,
+                                                                     "points": 3}),
+                        "axes": [{"path": "/restitution/normal", "values": [0.5, 0.6]}]})
+    for kind, accept in (('sweep', 'application/json'), ('stream', 'application/x-ndjson')):
+        post('warm-up', port, small.encode(), accept)
+    post('body', port, json.dumps(dict(BASE, times=[1, 2])).encode())
+    results.clear()
     time.sleep(0.3)
     idle = rss(pid)
     threads = []
