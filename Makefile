@@ -217,8 +217,7 @@ FUZZ_SECONDS   ?= 600
 FUZZ_JSON_SECONDS ?= $(shell echo $$(( $(FUZZ_SECONDS) / 4 + 1 )))
 FUZZ_SMOKE_SECONDS ?= 45
 FUZZ_SMOKE_JSON_SECONDS ?= 15
-FUZZ_OPTS      := -timeout=10 -rss_limit_mb=2048 -max_len=16384 -print_final_stats=1 \
-                  -dict=tests/fuzz/api.dict
+FUZZ_OPTS      := -timeout=10 -rss_limit_mb=2048 -max_len=16384 -print_final_stats=1
 FUZZ_LIB_OBJ   := $(CORE_SRC:%.c=$(FUZZ_BUILD)/%.o) $(API_SRC:%.c=$(FUZZ_BUILD)/%.o)
 FUZZ_TARGETS   := api json head
 # fuzz_head: the request head's checks (server/), over raw bytes
@@ -262,7 +261,8 @@ fuzz-build: deps-rel $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/fuzz_%)
 define fuzz_run
 	@mkdir -p $(3) $(FUZZ_BUILD)/crashes
 	@echo "== fuzz_$(1) for $(2) s"
-	$(FUZZ_BUILD)/fuzz_$(1) $(FUZZ_OPTS) -max_total_time=$(2) \
+	$(FUZZ_BUILD)/fuzz_$(1) $(FUZZ_OPTS) -dict=tests/fuzz/$(if $(filter head,$(1)),head,api).dict \
+	  -max_total_time=$(2) \
 	  -artifact_prefix=$(FUZZ_BUILD)/crashes/$(1)- $(3) tests/fuzz/corpus/$(1) \
 	  2>$(FUZZ_BUILD)/fuzz_$(1).log || { tail -n 60 $(FUZZ_BUILD)/fuzz_$(1).log; exit 1; }
 	@grep -E '^stat::number_of_executed_units|^Done [0-9]+ runs' $(FUZZ_BUILD)/fuzz_$(1).log
