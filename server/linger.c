@@ -50,7 +50,10 @@ static void slot_close(gm_linger *l, linger_slot *s)
 static void slot_drain(gm_linger *l, linger_slot *s, double now)
 {
     char buf[16384];
-    for (;;) {
+    /* At most 1 MiB per wake-up (epoll is level-triggered: the rest comes
+     * on the next), so that one fast sender does not hold the lock that
+     * gm_linger_add, on libmicrohttpd's threads, waits for. */
+    for (int round = 0; round < 64; round++) {
         ssize_t n = recv(s->fd, buf, sizeof buf, MSG_DONTWAIT);
         if (n > 0) {
             s->bytes += (size_t)n;
