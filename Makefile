@@ -5,6 +5,7 @@
 #   make run      builds and starts granmixd on 127.0.0.1:8080
 #   make deps     installs (or prints how to install) the Debian packages
 #   make SAN=1 …  the same with AddressSanitizer + UndefinedBehaviorSanitizer (build-san/)
+#   make TSAN=1 … the same with ThreadSanitizer (build-tsan/, bin-tsan/); make tsan-test
 #   make lint     clang-format check and cppcheck
 
 CC      ?= cc
@@ -29,6 +30,9 @@ OPT     ?= -O2 -g
 ifeq ($(SAN),1)
   OPT   := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all
   BUILD := build-san
+else ifeq ($(TSAN),1)
+  OPT   := -O1 -g -fno-omit-frame-pointer -fsanitize=thread
+  BUILD := build-tsan
 else
   BUILD := build
 endif
@@ -54,7 +58,7 @@ CLI_OBJ  := $(CLI_SRC:%.c=$(BUILD)/%.o)
 SRV_OBJ  := $(SRV_SRC:%.c=$(BUILD)/%.o)
 UNIT_BIN := $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 
-BINDIR   := $(if $(filter 1,$(SAN)),bin-san,bin)
+BINDIR   := $(if $(filter 1,$(SAN)),bin-san,$(if $(filter 1,$(TSAN)),bin-tsan,bin))
 
 .PHONY: all test unit scripts deps deps-build run clean lint format install openapi
 all: deps-check $(BINDIR)/granmix $(BINDIR)/granmixd
@@ -96,7 +100,7 @@ PORT ?= 8080
 BIND ?= 127.0.0.1
 run: deps all
 	@echo "granmixd on http://$(BIND):$(PORT) — try:"
-	@echo "  curl -s localhost:$(PORT)/v1/example | curl -s -d @- localhost:$(PORT)/v1/msd"
+	@echo "  curl -s localhost:$(PORT)/v1/example | curl -s -H 'Content-Type: application/json' -d @- localhost:$(PORT)/v1/msd"
 	./$(BINDIR)/granmixd --bind $(BIND) --port $(PORT)
 
 # Installs the Debian packages that are missing, when root; otherwise prints
@@ -140,7 +144,7 @@ install: all
 	install -m 755 bin/granmix bin/granmixd $(DESTDIR)$(PREFIX)/bin/
 
 clean:
-	rm -rf build build-san bin bin-san
+	rm -rf build build-san build-tsan bin bin-san bin-tsan
 
 # ---- dashboard, sweeps, figures, browser tests -------------------------------
 # The dashboard's files (web/) are compiled into granmixd (web/embed.c writes
@@ -208,9 +212,9 @@ validation: $(BINDIR)/granmix
 # ---- end of simulation ----------------------------------------------------------
 
 # ---- reliability: fuzzing, sanitizers, valgrind, load, hostile clients (issue 5) --
-# make fuzz              both libFuzzer targets (clang, ASan + UBSan; tests/fuzz/):
-#                        fuzz_api for FUZZ_SECONDS (default 600), fuzz_json for a
-#                        quarter of that, from the seed corpus tests/fuzz/corpus and
+# make fuzz              the libFuzzer targets (clang, ASan + UBSan; tests/fuzz/):
+#                        fuzz_api for FUZZ_SECONDS (default 600), fuzz_json and
+#                        fuzz_head (the HTTP request head, raw bytes) a quarter each, from the seed corpus tests/fuzz/corpus and
 #                        what earlier runs found (build-fuzz/corpus); a crash stops it
 #                        and leaves its input in build-fuzz/crashes/ (copy it to
 #                        tests/fuzz/regressions/api|json/ once fixed)
@@ -218,6 +222,9 @@ validation: $(BINDIR)/granmix
 # make fuzz-regressions  every file of tests/fuzz/regressions/ and of the corpus, once
 # make fuzz-corpus       rewrites tests/fuzz/corpus from the suites' requests
 # make san-test          unit and script suites built with SAN=1 (build-san/, bin-san/)
+# make tsan-test         ThreadSanitizer (TSAN=1: build-tsan/, bin-tsan/): the unit suites
+#                        with threads and granmixd through SIGTERM under kept-alive
+#                        clients (about 40 s with its build on 2 cores)
 # make valgrind          memcheck, no errors and no leaks: the unit suites (but
 #                        test_numwriter: pure arithmetic, 95 s under memcheck), the CLI
 #                        on every tests/cases request, the fuzz corpus replayed, and
@@ -238,10 +245,12 @@ FUZZ_SECONDS   ?= 600
 FUZZ_JSON_SECONDS ?= $(shell echo $$(( $(FUZZ_SECONDS) / 4 + 1 )))
 FUZZ_SMOKE_SECONDS ?= 45
 FUZZ_SMOKE_JSON_SECONDS ?= 15
-FUZZ_OPTS      := -timeout=10 -rss_limit_mb=2048 -max_len=16384 -print_final_stats=1 \
-                  -dict=tests/fuzz/api.dict
+FUZZ_OPTS      := -timeout=10 -rss_limit_mb=2048 -max_len=16384 -print_final_stats=1
 FUZZ_LIB_OBJ   := $(CORE_SRC:%.c=$(FUZZ_BUILD)/%.o) $(API_SRC:%.c=$(FUZZ_BUILD)/%.o)
-FUZZ_TARGETS   := api json
+FUZZ_TARGETS   := api json head
+# fuzz_head: the request head's checks (server/), over raw bytes
+FUZZ_HEAD_OBJ  := $(addprefix $(FUZZ_BUILD)/server/,headers.o hosts.o auth.o routes.o cors.o \
+                  reqid.o) $(FUZZ_BUILD)/web/assets.o
 SOAK_SECONDS   ?= 120
 VALGRIND       := valgrind -q --error-exitcode=99 --leak-check=full \
                   --errors-for-leak-kinds=definite,indirect,possible \
@@ -249,7 +258,7 @@ VALGRIND       := valgrind -q --error-exitcode=99 --leak-check=full \
 VG_UNIT        := $(filter-out $(BUILD)/tests/test_numwriter,$(UNIT_BIN))
 
 .PHONY: reliability deps-rel fuzz fuzz-smoke fuzz-regressions fuzz-corpus fuzz-build \
-        san-test valgrind soak
+        san-test tsan-test valgrind soak
 deps-rel:
 	@$(MAKE) --no-print-directory deps DEB_ALL="$(DEB_REL)"
 
@@ -258,6 +267,11 @@ deps-rel:
 $(FUZZ_BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
+$(FUZZ_BUILD)/fuzz_head: tests/fuzz/fuzz_head.c $(FUZZ_HEAD_OBJ) $(FUZZ_LIB_OBJ)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer $^ -o $@ $(LDLIBS)
+$(FUZZ_BUILD)/web/assets.o: $(BUILD)/web/assets.c web/assets.h
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -c $< -o $@
 $(FUZZ_BUILD)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_LIB_OBJ)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer $^ -o $@ $(LDLIBS)
 # The same targets as plain programs (tests/fuzz/replay.c), with the main
@@ -275,7 +289,8 @@ fuzz-build: deps-rel $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/fuzz_%)
 define fuzz_run
 	@mkdir -p $(3) $(FUZZ_BUILD)/crashes
 	@echo "== fuzz_$(1) for $(2) s"
-	$(FUZZ_BUILD)/fuzz_$(1) $(FUZZ_OPTS) -max_total_time=$(2) \
+	$(FUZZ_BUILD)/fuzz_$(1) $(FUZZ_OPTS) -dict=tests/fuzz/$(if $(filter head,$(1)),head,api).dict \
+	  -max_total_time=$(2) \
 	  -artifact_prefix=$(FUZZ_BUILD)/crashes/$(1)- $(3) tests/fuzz/corpus/$(1) \
 	  2>$(FUZZ_BUILD)/fuzz_$(1).log || { tail -n 60 $(FUZZ_BUILD)/fuzz_$(1).log; exit 1; }
 	@grep -E '^stat::number_of_executed_units|^Done [0-9]+ runs' $(FUZZ_BUILD)/fuzz_$(1).log
@@ -283,10 +298,12 @@ endef
 fuzz: fuzz-build
 	$(call fuzz_run,api,$(FUZZ_SECONDS),$(FUZZ_BUILD)/corpus/api)
 	$(call fuzz_run,json,$(FUZZ_JSON_SECONDS),$(FUZZ_BUILD)/corpus/json)
+	$(call fuzz_run,head,$(FUZZ_JSON_SECONDS),$(FUZZ_BUILD)/corpus/head)
 fuzz-smoke: fuzz-build
 	@rm -rf $(FUZZ_BUILD)/smoke
 	$(call fuzz_run,api,$(FUZZ_SMOKE_SECONDS),$(FUZZ_BUILD)/smoke/api)
 	$(call fuzz_run,json,$(FUZZ_SMOKE_JSON_SECONDS),$(FUZZ_BUILD)/smoke/json)
+	$(call fuzz_run,head,$(FUZZ_SMOKE_JSON_SECONDS),$(FUZZ_BUILD)/smoke/head)
 # Each regression once (libFuzzer runs the files it is given), then the seeds.
 fuzz-regressions: fuzz-build
 	@for t in $(FUZZ_TARGETS); do \
@@ -306,6 +323,17 @@ fuzz-corpus:
 san-test:
 	@$(MAKE) --no-print-directory SAN=1 all $(UNIT_SRC:tests/unit/%.c=build-san/tests/%)
 	@$(MAKE) --no-print-directory SAN=1 unit scripts
+# ThreadSanitizer on what has threads: the server's unit suite (compute
+# pool, guard), the simulation's (DSMC threads), and granmixd under
+# kept-alive clients through SIGTERM (streams, pool, simulation threads).
+TSAN_UNIT   := test_server test_guard test_dsmc
+TSAN_SCRIPT := tests/scripts/test_shutdown_firing.sh tests/scripts/test_early.sh
+tsan-test:
+	@$(MAKE) --no-print-directory SAN= TSAN=1 all $(TSAN_UNIT:%=build-tsan/tests/%)
+	@fail=0; for t in $(TSAN_UNIT); do echo "== build-tsan/tests/$$t"; \
+	  TSAN_OPTIONS=halt_on_error=1 build-tsan/tests/$$t || fail=1; done; \
+	  for s in $(TSAN_SCRIPT); do echo "== $$s (ThreadSanitizer)"; \
+	  GM_BIN=$(CURDIR)/bin-tsan bash $$s || fail=1; done; exit $$fail
 
 valgrind: deps-rel all $(VG_UNIT) $(BUILD)/tests/replay_api
 	@echo "== valgrind memcheck: $(words $(VG_UNIT)) unit suites (2 at a time)"
@@ -332,6 +360,7 @@ soak: deps-rel all
 reliability:
 	@$(MAKE) --no-print-directory SAN= fuzz-regressions fuzz-smoke valgrind
 	$(if $(filter 1,$(SAN)),,@$(MAKE) --no-print-directory SAN= san-test)
+	@$(MAKE) --no-print-directory SAN= TSAN= tsan-test
 -include $(wildcard $(FUZZ_BUILD)/*/*.d)
 # ---- end of reliability -----------------------------------------------------------
 

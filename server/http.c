@@ -2,6 +2,7 @@
 #include "server/http.h"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <cjson/cJSON.h>
 #include <microhttpd.h>
 #include <netdb.h>
@@ -15,6 +16,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "api/budget.h"
 #include "api/example.h"
 #include "api/handle.h"
 #include "api/openapi.h"
@@ -25,6 +27,7 @@
 #include "server/cors.h"
 #include "server/guard.h"
 #include "server/headers.h"
+#include "server/linger.h"
 #include "server/log.h"
 #include "server/metrics.h"
 #include "server/request.h"
@@ -39,8 +42,9 @@ struct gm_server {
     gm_conns *conns;
     gm_guard *guard;        /* the request deadline */
     gm_metrics *metrics;    /* GET /metrics (server/metrics.h) */
+    gm_linger *linger;      /* drains connections answered before their body */
     atomic_size_t inflight; /* requests between their head and completion */
-    atomic_size_t mem_used; /* request bodies and replies held, bytes (--max-memory) */
+    gm_budget budget;       /* memory held by requests (--max-memory; api/budget.h) */
     atomic_int stopping;
     char address[80];
     char *version_body;
@@ -68,13 +72,8 @@ int gm_server_stopping(gm_server *srv) { return atomic_load(&srv->stopping); }
  * --max-memory.  Returns 0, or -1 (nothing accounted) past it. */
 static int mem_take(gm_request *rq, size_t n)
 {
-    gm_server *srv = rq->srv;
-    size_t max = srv->cfg->max_memory;
-    size_t used = atomic_load(&srv->mem_used);
-    do {
-        if (n > max || used > max - n)
-            return -1;
-    } while (!atomic_compare_exchange_weak(&srv->mem_used, &used, used + n));
+    if (gm_budget_take(&rq->srv->budget, n) != 0)
+        return -1;
     rq->mem += n;
     return 0;
 }
@@ -82,7 +81,7 @@ static int mem_take(gm_request *rq, size_t n)
 /* Gives back everything rq holds in the account. */
 static void mem_release(gm_request *rq)
 {
-    atomic_fetch_sub(&rq->srv->mem_used, rq->mem);
+    gm_budget_give(&rq->srv->budget, rq->mem);
     rq->mem = 0;
 }
 
@@ -105,12 +104,17 @@ static void job_run(void *arg)
     opts.format = rq->format;
     opts.compute_seconds = rq->srv->cfg->compute_seconds;
     opts.collisions = &collisions;
+    /* Every buffer the api grows for this request draws on the budget. */
+    gm_budget *budget = &rq->srv->budget;
+    gm_budget_bind(budget);
     if (rq->format == GM_FORMAT_NDJSON) {
         /* A sweep sent point by point as it is computed (server/stream.c);
          * rq is the connection's again once it has started.  Its body is
          * freed there, and the stream's lines are held only until sent. */
-        mem_release(rq);
-        if (gm_stream_sweep(rq, &opts)) {
+        size_t body_charge = rq->mem;
+        rq->mem = 0;
+        if (gm_stream_sweep(rq, &opts, budget, body_charge)) {
+            gm_budget_bind(NULL);
             gm_metrics_compute(srv->metrics, endpoint, monotonic_seconds() - t0, collisions);
             return;
         }
@@ -122,8 +126,9 @@ static void job_run(void *arg)
     gm_body_free(&rq->body);
     /* The body is gone, the reply is held until sent: it counts from now
      * on, even past the limit (it is computed; new requests wait). */
+    gm_budget_bind(NULL);
     mem_release(rq);
-    atomic_fetch_add(&rq->srv->mem_used, rq->reply.length);
+    gm_budget_force(budget, rq->reply.length);
     rq->mem = rq->reply.length;
     atomic_store(&rq->phase, GM_RQ_REPLY);
     MHD_resume_connection(rq->conn);
@@ -250,19 +255,36 @@ static int request_head(gm_request *rq, const gm_framing *f)
         return gm_respond_problem(rq, MHD_HTTP_SERVICE_UNAVAILABLE, "overloaded",
                                   "Server overloaded", detail, retry_after);
     }
+    /* The Host must be one of ours (server/hosts.h): DNS rebinding. */
+    const char *host = MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_HOST);
+    if (!gm_hosts_allowed(&cfg->hosts, host)) {
+        rq->close_after = 1;
+        return gm_respond_problem(
+            rq, MHD_HTTP_MISDIRECTED_REQUEST, "misdirected-request", "Misdirected request",
+            "This server does not answer to that Host name; it serves loopback names and "
+            "addresses and the hosts given with --allowed-host.",
+            NULL);
+    }
     /* An answer given before a body is read leaves the connection unusable. */
     if (framing.chunked || (framing.has_length && framing.length > 0))
         rq->close_after = 1;
 
     /* Bearer token, when configured (server/auth.h): before the route, so
      * that an unauthenticated client learns nothing of what is served. */
-    int auth = gm_auth_check(
-        &cfg->auth, rq->method, rq->path,
-        MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_AUTHORIZATION));
+    rq->route = gm_route_find(rq->path);
+    /* The dashboard's own files are the same for everyone and hold no
+     * data: served without a token, so that the page can ask for one. */
+    int open_page = rq->route != NULL && rq->route->kind == GM_ROUTE_STATIC &&
+                    (strcmp(rq->method, MHD_HTTP_METHOD_GET) == 0 ||
+                     strcmp(rq->method, MHD_HTTP_METHOD_HEAD) == 0);
+    int auth = open_page
+                   ? GM_AUTH_OK
+                   : gm_auth_check(&cfg->auth, rq->method, rq->path,
+                                   MHD_lookup_connection_value(rq->conn, MHD_HEADER_KIND,
+                                                               MHD_HTTP_HEADER_AUTHORIZATION));
     if (auth != GM_AUTH_OK)
         return gm_auth_respond(rq, auth);
 
-    rq->route = gm_route_find(rq->path);
     if (rq->route == NULL) {
         return gm_respond_problem(rq, MHD_HTTP_NOT_FOUND, "not-found", "Not found",
                                   "No resource at this path; GET /openapi.json lists them.", NULL);
@@ -297,13 +319,16 @@ static int request_head(gm_request *rq, const gm_framing *f)
     rq->format = chosen == GM_ACCEPT_CSV      ? GM_FORMAT_CSV
                  : chosen == GM_ACCEPT_NDJSON ? GM_FORMAT_NDJSON
                                               : GM_FORMAT_JSON;
-    if (!gm_headers_json_content_type(framing.content_type)) {
+    /* A body must say it is JSON (server/headers.h: cross-site requests);
+     * a POST without one is the API's to refuse (400, empty body). */
+    int has_body = framing.chunked || (framing.has_length && framing.length > 0);
+    if (has_body && !gm_headers_json_content_type(framing.content_type)) {
         static const gm_header accept_post[] = {{"Accept-Post", "application/json"}, {NULL, NULL}};
         return gm_respond_problem(
             rq, MHD_HTTP_UNSUPPORTED_MEDIA_TYPE, "unsupported-media-type", "Unsupported media type",
-            "The body must be JSON: send Content-Type application/json (also accepted: "
-            "application/*+json, application/x-www-form-urlencoded as curl -d sends it, or "
-            "none).",
+            "The body must be JSON, sent with Content-Type application/json (or "
+            "application/*+json); with curl add -H 'Content-Type: application/json', since "
+            "-d sends a form type.",
             accept_post);
     }
     if (framing.has_length && framing.length > cfg->max_body) {
@@ -341,10 +366,10 @@ static int request_chunk(gm_request *rq, const char *data, size_t size)
     if (rq->body_too_big || rq->body_nomem) {
         /* Chunked bodies have no length up front, and libmicrohttpd takes no
          * answer in the middle of a body, so the 413 goes out once the body
-         * ends.  Up to max_body more bytes are dropped to get there; past
+         * ends.  Up to GM_LINGER_BYTES more are dropped to get there; past
          * that the connection is closed without an answer. */
         rq->discarded += size;
-        return rq->discarded > rq->srv->cfg->max_body ? MHD_NO : MHD_YES;
+        return rq->discarded > GM_LINGER_BYTES ? MHD_NO : MHD_YES;
     }
     /* A chunked body is accounted as it comes; a Content-Length was on the
      * head.  A full account drops the body and answers 503 at its end. */
@@ -415,11 +440,19 @@ static int request_first(gm_request *rq)
                   has_body ? GM_GUARD_READING : GM_GUARD_BUSY);
     if (!framing_ok) {
         rq->close_after = 1; /* the next request on this connection cannot be found */
+        if (rq->connrec != NULL)
+            rq->connrec->linger = 1;
         return gm_respond_problem(rq, MHD_HTTP_BAD_REQUEST, "bad-request", "Bad request", why,
                                   NULL);
     }
-    if (rq->framing.chunked || (rq->framing.has_length && rq->framing.length > 0))
-        return request_head(rq, &rq->framing);
+    if (has_body) {
+        int r = request_head(rq, &rq->framing);
+        /* Answered before the body: the body is drained after the close
+         * so that the client can read the answer (server/linger.h). */
+        if (atomic_load(&rq->phase) == GM_RQ_ANSWERED && rq->connrec != NULL)
+            rq->connrec->linger = 1;
+        return r;
+    }
     atomic_store(&rq->phase, GM_RQ_HEAD);
     return MHD_YES;
 }
@@ -546,14 +579,21 @@ static void on_connection(void *cls, struct MHD_Connection *conn, void **socket_
         gm_conn *slot = gm_conns_open(srv->conns, info != NULL ? info->client_addr : NULL);
         const union MHD_ConnectionInfo *fd =
             MHD_get_connection_info(conn, MHD_CONNECTION_INFO_CONNECTION_FD);
-        if (slot != NULL)
-            slot->guard = gm_guard_open(srv->guard, fd != NULL ? (int)fd->connect_fd : -1);
+        if (slot != NULL) {
+            slot->fd = fd != NULL ? (int)fd->connect_fd : -1;
+            slot->linger = 0;
+            slot->guard = gm_guard_open(srv->guard, slot->fd);
+        }
         *socket_context = slot;
     } else {
         /* Before libmicrohttpd closes the socket (see guard.h). */
         gm_conn *slot = *socket_context;
         if (slot != NULL)
             gm_guard_close(srv->guard, slot->guard);
+        /* libmicrohttpd closes its descriptor; a duplicate keeps the
+         * socket open while what the client still sends is drained. */
+        if (slot != NULL && slot->linger && slot->fd >= 0)
+            gm_linger_add(srv->linger, fcntl(slot->fd, F_DUPFD_CLOEXEC, 0));
         gm_conns_close(srv->conns, *socket_context);
         *socket_context = NULL;
     }
@@ -620,7 +660,7 @@ gm_server *gm_server_start(const gm_config *cfg, char *err, size_t errlen)
     }
     srv->cfg = cfg;
     atomic_init(&srv->inflight, 0);
-    atomic_init(&srv->mem_used, 0);
+    gm_budget_init(&srv->budget, cfg->max_memory);
     atomic_init(&srv->stopping, 0);
 
     struct sockaddr_storage ss;
@@ -642,8 +682,9 @@ gm_server *gm_server_start(const gm_config *cfg, char *err, size_t errlen)
     srv->pool = gm_pool_start(cfg->workers, cfg->max_inflight);
     srv->guard = gm_guard_start(hard_total, cfg->request_seconds);
     srv->metrics = gm_metrics_alloc();
+    srv->linger = gm_linger_start(hard_total);
     if (srv->metrics == NULL || srv->version_body == NULL || srv->example_body == NULL ||
-        srv->conns == NULL || srv->pool == NULL || srv->guard == NULL) {
+        srv->conns == NULL || srv->pool == NULL || srv->guard == NULL || srv->linger == NULL) {
         snprintf(err, errlen, "out of memory or threads at start-up");
         gm_server_stop(srv);
         return NULL;
@@ -698,13 +739,20 @@ void gm_server_stop(gm_server *srv)
     if (srv == NULL)
         return;
     atomic_store(&srv->stopping, 1);
-    /* Every job resumes its connection before the pool is gone, so no
-     * connection is left suspended when the daemon stops (libmicrohttpd
-     * aborts on that). */
-    gm_pool_stop(srv->pool);
+    /* In this order: the caller has stopped accepting and waited for the
+     * requests in flight (gm_server_quiesce, gm_server_inflight).  The pool
+     * is drained: running jobs finish and resume their connections, queued
+     * ones are answered 503, and a request arriving now on a kept-alive
+     * connection is refused by a pool that still exists - so no connection
+     * is left suspended when the daemon stops (libmicrohttpd aborts on
+     * that).  Then the daemon stops (every connection closed, every
+     * request completed), and only then is the pool freed. */
+    gm_pool_drain(srv->pool);
     if (srv->daemon != NULL)
         MHD_stop_daemon(srv->daemon);
+    gm_pool_free(srv->pool);
     gm_guard_free(srv->guard);
+    gm_linger_free(srv->linger);
     gm_conns_free(srv->conns);
     gm_metrics_free(srv->metrics);
     free(srv->version_body);

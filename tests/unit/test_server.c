@@ -18,12 +18,15 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "api/budget.h"
+#include "api/buf.h"
 #include "server/body.c"
 #include "server/compute.c"
 #include "server/config.c"
 #include "server/conns.c"
 #include "server/cors.c"
 #include "server/headers.c"
+#include "server/hosts.c"
 #include "server/reqid.c"
 
 static void test_accept(void **state)
@@ -60,12 +63,14 @@ static void test_accept(void **state)
 static void test_content_type(void **state)
 {
     (void)state;
-    assert_true(gm_headers_json_content_type(NULL));
-    assert_true(gm_headers_json_content_type(""));
+    /* What a cross-site page can send without a preflight is refused. */
+    assert_false(gm_headers_json_content_type(NULL));
+    assert_false(gm_headers_json_content_type(""));
+    assert_false(gm_headers_json_content_type("application/x-www-form-urlencoded"));
+    assert_false(gm_headers_json_content_type("text/plain;charset=UTF-8"));
     assert_true(gm_headers_json_content_type("application/json"));
     assert_true(gm_headers_json_content_type("application/json; charset=utf-8"));
     assert_true(gm_headers_json_content_type(" APPLICATION/JSON "));
-    assert_true(gm_headers_json_content_type("application/x-www-form-urlencoded"));
     assert_true(gm_headers_json_content_type("application/problem+json"));
     assert_true(gm_headers_json_content_type("application/vnd.granmix+json;v=1"));
     assert_false(gm_headers_json_content_type("text/plain"));
@@ -73,6 +78,105 @@ static void test_content_type(void **state)
     assert_false(gm_headers_json_content_type("application/jsonx"));
     assert_false(gm_headers_json_content_type("application/+json"));
     assert_false(gm_headers_json_content_type("multipart/form-data; boundary=x"));
+}
+
+static void test_hosts(void **state)
+{
+    (void)state;
+    gm_hosts h;
+    memset(&h, 0, sizeof h);
+    const char *why = NULL;
+    /* Loopback, with and without a port; no Host at all (HTTP/1.0). */
+    const char *yes[] = {NULL,          "localhost",        "LOCALHOST:8080", "localhost.",
+                         "127.0.0.1",   "127.0.0.1:80",     "127.9.8.7:65535", "[::1]",
+                         "[::1]:8080",  "app.localhost:1",  "[::ffff:127.0.0.1]:9"};
+    for (size_t i = 0; i < sizeof yes / sizeof yes[0]; i++)
+        assert_true(gm_hosts_allowed(&h, yes[i]));
+    /* Anything else, and malformed values. */
+    const char *no[] = {"evil.example",      "evil.example:8080", "localhost.evil.example",
+                        "128.0.0.1",         "10.0.0.1",          "[::2]",
+                        "",                  ":8080",             "localhost:",
+                        "localhost:65536",   "localhost:8o80",    "[::1",
+                        "[::1]x",            "local host",        "localhost\r\nX: y",
+                        "127.0.0.1.evil.example", "0x7f000001"};
+    for (size_t i = 0; i < sizeof no / sizeof no[0]; i++) {
+        if (gm_hosts_allowed(&h, no[i]))
+            fail_msg("allowed: %s", no[i]);
+    }
+    /* --allowed-host: names with any port, one port, a domain. */
+    assert_int_equal(gm_hosts_add(&h, "granmix.example, API.example:8443,.lab.example", &why), 0);
+    assert_true(gm_hosts_allowed(&h, "granmix.example"));
+    assert_true(gm_hosts_allowed(&h, "Granmix.Example:80"));
+    assert_true(gm_hosts_allowed(&h, "api.example:8443"));
+    assert_false(gm_hosts_allowed(&h, "api.example:8444"));
+    assert_false(gm_hosts_allowed(&h, "api.example"));
+    assert_true(gm_hosts_allowed(&h, "lab.example"));
+    assert_true(gm_hosts_allowed(&h, "a.b.lab.example:1"));
+    assert_false(gm_hosts_allowed(&h, "xlab.example"));
+    assert_false(gm_hosts_allowed(&h, "evil.example"));
+    assert_int_equal(gm_hosts_add(&h, "dot.example.:81", &why), 0); /* found by fuzz_head */
+    assert_true(gm_hosts_allowed(&h, "dot.example:81"));
+    assert_true(gm_hosts_allowed(&h, "dot.example.:81"));
+    assert_int_equal(gm_hosts_add(&h, "[fd00::5]", &why), 0);
+    assert_true(gm_hosts_allowed(&h, "[fd00::5]:8080"));
+    /* Bad entries. */
+    assert_int_equal(gm_hosts_add(&h, "", &why), -1);
+    assert_int_equal(gm_hosts_add(&h, "a.example:0x", &why), -1);
+    assert_int_equal(gm_hosts_add(&h, "a b", &why), -1);
+    assert_int_equal(gm_hosts_add(&h, "a.example:99999", &why), -1);
+    assert_non_null(why);
+    assert_int_equal(gm_hosts_add(&h, "*", &why), 0);
+    assert_true(gm_hosts_allowed(&h, "evil.example"));
+    gm_hosts_free(&h);
+    assert_false(gm_hosts_allowed(&h, "evil.example"));
+}
+
+/* The memory budget: buffers on a bound thread take before they grow,
+ * fail past the limit, and give everything back when freed or taken. */
+static void test_budget(void **state)
+{
+    (void)state;
+    gm_budget budget;
+    gm_budget_init(&budget, 4096);
+    gm_budget_bind(&budget);
+    gm_buf a, b;
+    gm_buf_init(&a, 1 << 20);
+    gm_buf_init(&b, 1 << 20);
+    gm_budget_bind(NULL);
+    char chunk[1000];
+    memset(chunk, 'x', sizeof chunk);
+    assert_int_equal(gm_buf_append(&a, chunk, sizeof chunk), GM_BUF_OK);
+    assert_int_equal(gm_budget_used(&budget), a.cap);
+    assert_int_equal(gm_buf_append(&b, chunk, sizeof chunk), GM_BUF_OK);
+    /* a grows to 4096 and more: refused, nothing taken, nothing allocated */
+    size_t before = gm_budget_used(&budget), cap = a.cap;
+    for (int i = 0; i < 4 && a.status == GM_BUF_OK; i++)
+        gm_buf_append(&a, chunk, sizeof chunk);
+    assert_int_equal(a.status, GM_BUF_NOMEM);
+    assert_true(gm_budget_used(&budget) <= 4096);
+    assert_true(gm_budget_used(&budget) >= before);
+    assert_true(a.cap >= cap);
+    gm_buf_free(&a);
+    assert_int_equal(gm_budget_used(&budget), b.cap);
+    size_t len;
+    char *data = gm_buf_take(&b, &len);
+    assert_non_null(data);
+    assert_int_equal(len, sizeof chunk);
+    assert_int_equal(gm_budget_used(&budget), 0); /* the taker counts what it keeps */
+    free(data);
+    /* take, force past the limit, give */
+    assert_int_equal(gm_budget_take(&budget, 4000), 0);
+    assert_int_equal(gm_budget_take(&budget, 100), -1);
+    gm_budget_force(&budget, 100);
+    assert_int_equal(gm_budget_used(&budget), 4100);
+    gm_budget_give(&budget, 4100);
+    assert_int_equal(gm_budget_used(&budget), 0);
+    /* unbound: not counted */
+    gm_buf c;
+    gm_buf_init(&c, 1 << 20);
+    assert_int_equal(gm_buf_append(&c, chunk, sizeof chunk), GM_BUF_OK);
+    assert_int_equal(gm_budget_used(&budget), 0);
+    gm_buf_free(&c);
 }
 
 static void test_body_ceiling(void **state)
@@ -298,6 +402,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_accept),       cmocka_unit_test(test_content_type),
+        cmocka_unit_test(test_hosts),        cmocka_unit_test(test_budget),
         cmocka_unit_test(test_body_ceiling), cmocka_unit_test(test_cors),
         cmocka_unit_test(test_request_id),   cmocka_unit_test(test_connection_limits),
         cmocka_unit_test(test_pool_bound),   cmocka_unit_test(test_config),
