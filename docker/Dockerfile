@@ -3,7 +3,7 @@
 #
 #   docker build -f docker/Dockerfile -t granmix .      (from the repository root)
 #   docker run --rm -p 127.0.0.1:8080:8080 granmix
-#   curl -s localhost:8080/v1/example | curl -s -d @- localhost:8080/v1/msd
+#   curl -s localhost:8080/v1/example | curl -s -H 'Content-Type: application/json' -d @- localhost:8080/v1/msd
 #
 # Or with buildah, as tests/scripts/test_docker.sh does:
 #   buildah bud --isolation chroot -f docker/Dockerfile -t granmix .

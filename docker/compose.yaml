@@ -1,6 +1,6 @@
 # granmixd with Docker Compose, from the repository root:
 #   docker compose -f docker/compose.yaml up --build
-#   curl -s localhost:8080/v1/example | curl -s -d @- localhost:8080/v1/msd
+#   curl -s localhost:8080/v1/example | curl -s -H 'Content-Type: application/json' -d @- localhost:8080/v1/msd
 services:
   granmixd:
     build:

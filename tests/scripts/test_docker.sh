@@ -173,13 +173,13 @@ check "HEALTHCHECK is that command" eval '[[ "$health" == *granmixd-healthcheck*
 check "GRANMIXD_TOKEN: /v1/example without the token is 401" \
     test "$(curl -s -m 5 -o /dev/null -w '%{http_code}' "$U/v1/example")" = 401
 curl -s -m 10 "${AUTH[@]}" "$U/v1/example" >"$tmp/example.json"
-curl -s -m 30 "${AUTH[@]}" -d @"$tmp/example.json" "$U/v1/msd" >"$tmp/container.json"
+curl -s -m 30 "${AUTH[@]}" -H 'Content-Type: application/json' -d @"$tmp/example.json" "$U/v1/msd" >"$tmp/container.json"
 "$GM_BIN/granmix" msd "$tmp/example.json" >"$tmp/cli.json"
 check "the example request gives the bytes bin/granmix prints ($(wc -c <"$tmp/cli.json") bytes)" \
     cmp -s "$tmp/container.json" "$tmp/cli.json"
 "$PY" -c "import sys; sys.stdout.write('{\"x\": \"' + 'a' * 70000 + '\"}')" >"$tmp/big.json"
 check "GRANMIXD_MAX_BODY=64k: a 70 kB body is 413" \
-    test "$(curl -s -m 10 "${AUTH[@]}" -o /dev/null -w '%{http_code}' --data-binary @"$tmp/big.json" "$U/v1/msd")" = 413
+    test "$(curl -s -m 10 "${AUTH[@]}" -o /dev/null -w '%{http_code}' -H 'Content-Type: application/json' --data-binary @"$tmp/big.json" "$U/v1/msd")" = 413
 kill -TERM "$srv" 2>/dev/null
 wait "$run_pid"
 rc=$?

@@ -28,9 +28,9 @@ check "  ... ends with a newline" test "$(tail -c 1 "$tmp/m0.b" | od -An -c | tr
 
 for _ in 1 2 3 4 5 6 7; do curl -s -o /dev/null "$U/healthz"; done
 curl -s "$U/v1/example" >"$tmp/example.json"
-curl -s -o /dev/null -d @"$tmp/example.json" "$U/v1/msd"
-curl -s -o /dev/null -d @"$tmp/example.json" "$U/v1/msd"
-curl -s -o /dev/null -d '{"species":[{"mass":-1,"diameter":1,"density":0.001}],"restitution":{"normal":0.5,"tangential":0.5},"times":[1]}' "$U/v1/msd"
+curl -s -o /dev/null -H 'Content-Type: application/json' -d @"$tmp/example.json" "$U/v1/msd"
+curl -s -o /dev/null -H 'Content-Type: application/json' -d @"$tmp/example.json" "$U/v1/msd"
+curl -s -o /dev/null -H 'Content-Type: application/json' -d '{"species":[{"mass":-1,"diameter":1,"density":0.001}],"restitution":{"normal":0.5,"tangential":0.5},"times":[1]}' "$U/v1/msd"
 curl -s -o /dev/null "$U/no/such/path"
 curl -s -o /dev/null -X DELETE "$U/v1/msd"
 curl -s -o /dev/null "$U/"

@@ -24,13 +24,13 @@ for spec in "GET /healthz" "GET /v1/version" "GET /v1/example" "GET /openapi.jso
     case "$spec" in
     "POST /v1/sweep") printf '{"endpoint":"temperatures","base":%s,"axes":[{"path":"/restitution/normal","from":0.4,"to":0.6,"points":3}]}' \
         "$(cat "$tmp/example.json")" >"$tmp/sweep.json"; args+=(--data-binary @"$tmp/sweep.json") ;;
-    "POST /v1/msd csv") args+=(-H 'Accept: text/csv' --data-binary @"$tmp/example.json") ;;
+    "POST /v1/msd csv") args+=(-H 'Accept: text/csv' -H 'Content-Type: application/json' --data-binary @"$tmp/example.json") ;;
     POST*) args+=(--data-binary @"$tmp/example.json") ;;
     esac
     code=$(req "b$i" "${args[@]}" "$U$2")
     check "$spec ($code): the body ends with a newline" ends_nl "$tmp/b$i.b"
 done
-code=$(req bad -d '{"species": [' "$U/v1/msd")
+code=$(req bad -H 'Content-Type: application/json' -d '{"species": [' "$U/v1/msd")
 check "a 400 problem document ends with a newline" eval '[ "$code" = 400 ] && ends_nl "$tmp/bad.b"'
 
 # --help names every path the OpenAPI document describes.
@@ -85,7 +85,7 @@ echo "$grid" >"$tmp/grid.json"
 check "CLI JSON: times are [0.01,1,100,10000,1000000]" grep -q '"times":\[0.01,1,100,10000,1000000\]' "$tmp/grid.out"
 "$GM_BIN/granmix" --csv msd "$tmp/grid.json" | cut -d, -f1 | tr '\n' ' ' >"$tmp/grid.csv"
 check "CLI CSV: the t column is 0.01 1 100 10000 1000000" test "$(cat "$tmp/grid.csv")" = "t 0.01 1 100 10000 1000000 "
-curl -s -d @"$tmp/grid.json" "$U/v1/msd" >"$tmp/grid.srv"
+curl -s -H 'Content-Type: application/json' -d @"$tmp/grid.json" "$U/v1/msd" >"$tmp/grid.srv"
 check "server JSON: the same bytes as the CLI" cmp -s "$tmp/grid.srv" "$tmp/grid.out"
 sweep='{"endpoint":"temperatures","base":{"species":[{"mass":1,"diameter":1,"density":0.001},{"mass":2,"diameter":1,"density":0.001}],
         "restitution":{"normal":0.5,"tangential":0.5}},"axes":[{"path":"/species/1/mass","from":1000,"to":0.001,"points":7,"spacing":"log"}]}'

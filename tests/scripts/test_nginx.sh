@@ -93,12 +93,12 @@ code=$(req plain "http://127.0.0.1:$PLAIN/v1/version?x=1")
 check "plain HTTP: 308 to https with the path" \
     test "$code" = 308 -a "$(hdr plain Location)" = "https://127.0.0.1/v1/version?x=1"
 curl -s "${CA[@]}" "$N/v1/example" >"$tmp/example.json"
-code=$(req id1 "${CA[@]}" -H 'X-Request-ID: proxy-test-0001' -d @"$tmp/example.json" "$N/v1/msd")
+code=$(req id1 "${CA[@]}" -H 'X-Request-ID: proxy-test-0001' -H 'Content-Type: application/json' -d @"$tmp/example.json" "$N/v1/msd")
 check "a client's X-Request-ID comes back from granmixd through nginx" \
     test "$code" = 200 -a "$(hdr id1 X-Request-ID)" = proxy-test-0001
 check "  ... and is in a replica's access log" \
     eval 'grep -h "\"request_id\":\"proxy-test-0001\"" "$tmp/a.log" "$tmp/b.log" | grep -q "\"path\":\"/v1/msd\""'
-code=$(req id2 "${CA[@]}" -d @"$tmp/example.json" "$N/v1/msd")
+code=$(req id2 "${CA[@]}" -H 'Content-Type: application/json' -d @"$tmp/example.json" "$N/v1/msd")
 rid=$(hdr id2 X-Request-ID)
 check "without one, nginx's \$request_id (32 hex) is the id" \
     eval '[ "$code" = 200 ] && [[ "$rid" =~ ^[0-9a-f]{32}$ ]]'
@@ -119,9 +119,9 @@ assert len(fit) == limit
 open(sys.argv[2] + '/fit.json', 'wb').write(fit)
 open(sys.argv[2] + '/over.json', 'wb').write(fit[:-1] + b' }')
 PYEOF
-code=$(req fit "${CA[@]}" --data-binary @"$tmp/fit.json" "$N/v1/msd")
+code=$(req fit "${CA[@]}" -H 'Content-Type: application/json' --data-binary @"$tmp/fit.json" "$N/v1/msd")
 check "a body of exactly 4 MiB (granmixd's limit) is computed: 200" test "$code" = 200
-code=$(req over "${CA[@]}" --data-binary @"$tmp/over.json" "$N/v1/msd")
+code=$(req over "${CA[@]}" -H 'Content-Type: application/json' --data-binary @"$tmp/over.json" "$N/v1/msd")
 [ "$code" = 413 ] && [ "$(hdr over Content-Type)" = application/problem+json ] || head -c 600 "$tmp/over.h" "$tmp/over.b" | sed "s/^/#   /"
 check "one byte more: 413 from nginx as application/problem+json" \
     test "$code" = 413 -a "$(hdr over Content-Type)" = application/problem+json
@@ -203,7 +203,7 @@ w = json.loads(sys.argv[1])
 sys.exit(not (w['requests'] > 200 and w['connect'] == w['read'] == w['write'] == w['status'] == w['timeout'] == 0))" "$line"
 check "nginx saw the dead replica (its error log says so) and retried elsewhere" \
     grep -qE "(Connection refused|Connection reset by peer|upstream prematurely closed).*127\.0\.0\.1:$PA" "$tmp/ngx/logs/error.log"
-code=$(req after "${CA[@]}" -d @"$tmp/example.json" "$N/v1/msd")
+code=$(req after "${CA[@]}" -H 'Content-Type: application/json' -d @"$tmp/example.json" "$N/v1/msd")
 check "after the run, requests still succeed through nginx (200)" test "$code" = 200
 
 kill -QUIT "$ngx_pid" 2>/dev/null
