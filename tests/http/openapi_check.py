@@ -36,10 +36,10 @@ _hcs_key = None
 _hcs_solve = cases.R.HCS
 
 
-def _cached_hcs(mix, T1=None):
-    key = (_hcs_key, str(T1))
+def _cached_hcs(mix, T1=None, **kw):
+    key = (_hcs_key, str(T1), tuple(sorted(kw.items())))
     if key not in _hcs:
-        _hcs[key] = _hcs_solve(mix, T1=T1)
+        _hcs[key] = _hcs_solve(mix, T1=T1, **kw)
     return _hcs[key]
 
 

@@ -36,8 +36,8 @@ curl -s -o /dev/null -X DELETE "$U/v1/msd"
 curl -s -o /dev/null "$U/"
 sim='{"species":[{"name":"a","mass":1,"diameter":1,"density":0.01},{"name":"b","mass":4,"diameter":1.5,"density":0.01}],
       "restitution":{"normal":0.8,"tangential":0.4},"times":[1,2],"simulation":{"particles":2000,"replicas":2,"seed":7}}'
-curl -s -d "$sim" "$U/v1/simulate" >"$tmp/sim1.json"
-curl -s -d "$sim" "$U/v1/simulate" >"$tmp/sim2.json"
+curl -s -H 'Content-Type: application/json' -d "$sim" "$U/v1/simulate" >"$tmp/sim1.json"
+curl -s -H 'Content-Type: application/json' -d "$sim" "$U/v1/simulate" >"$tmp/sim2.json"
 collisions=$("$PY" -c "import json,sys; print(sum(json.load(open(f))['simulation']['collisions'] for f in sys.argv[1:]))" \
     "$tmp/sim1.json" "$tmp/sim2.json")
 req m1 "$U/metrics" >/dev/null
@@ -70,7 +70,7 @@ check "in flight at rest: 0 requests, 0 computations" \
 # A computation of about a second (a large simulation) while scraping.
 big='{"species":[{"name":"a","mass":1,"diameter":1,"density":0.01}],"restitution":{"normal":0.8,"tangential":0.4},
       "times":[1000],"simulation":{"particles":200000,"replicas":2,"seed":1}}'
-curl -s -o "$tmp/big.json" -d "$big" "$U/v1/simulate" &
+curl -s -o "$tmp/big.json" -H 'Content-Type: application/json' -d "$big" "$U/v1/simulate" &
 helpers+=($!)
 seen=0
 for _ in $(seq 100); do
