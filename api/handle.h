@@ -23,6 +23,9 @@ typedef enum {
 typedef enum { GM_FORMAT_JSON = 0, GM_FORMAT_CSV = 1, GM_FORMAT_NDJSON = 2 } gm_format;
 
 struct gm_dsmc_progress;
+struct gm_dsmc_params;
+struct gm_dsmc_result;
+struct gm_error;
 
 typedef struct gm_api_options {
     gm_format format;        /* CSV: the series as a table (series endpoints only) */
@@ -33,6 +36,13 @@ typedef struct gm_api_options {
     double simulate_seconds;
     int (*progress)(void *ctx, const struct gm_dsmc_progress *progress);
     void *progress_ctx;
+    /* Threads of the simulation (0: one per online processor), and, when
+     * set, what runs it instead of gm_dsmc_run (same contract; the MPI
+     * program spreads the replicas over its ranks with it). */
+    size_t simulate_threads;
+    int (*simulate_run)(void *ctx, const struct gm_dsmc_params *params,
+                        struct gm_dsmc_result *res, struct gm_error *err);
+    void *simulate_run_ctx;
 } gm_api_options;
 
 typedef struct gm_api_reply {

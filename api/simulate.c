@@ -219,6 +219,142 @@ static void gm_sim_problem(int rc, const gm_error *err, gm_problem *p)
     }
 }
 
+int gm_simulate_solve(cJSON *root, const gm_api_options *opts, const gm_api_hint *hint,
+                      gm_request *req, gm_simulate_options *so, gm_dsmc_result *res,
+                      gm_problem *p)
+{
+    memset(res, 0, sizeof *res);
+    memset(req, 0, sizeof *req);
+    so->particles = GM_SIMULATE_DEFAULT_PARTICLES;
+    so->replicas = GM_SIMULATE_DEFAULT_REPLICAS;
+    so->seed = GM_SIMULATE_DEFAULT_SEED;
+    if (cJSON_IsObject(root)) {
+        /* the rest is exactly an msd request */
+        cJSON *item = cJSON_DetachItemFromObjectCaseSensitive(root, "simulation");
+        gm_simulate_parse_options(item, so, p);
+        cJSON_Delete(item);
+    }
+    if (gm_api_solve(GM_ENDPOINT_SIMULATE, root, opts, hint, req, p) != 0)
+        return -1;
+
+    const gm_scene *s = req->scene;
+    const gm_mixture *mix = s->mix;
+    gm_error err;
+    gm_error_clear(&err);
+    size_t *counts = malloc(mix->n * sizeof *counts);
+    if (counts == NULL) {
+        gm_problem_set(p, 503, "out-of-memory", "Out of memory", "out of memory");
+        goto fail;
+    }
+    if (gm_dsmc_layout(mix, so->particles, counts, &err) != GM_OK) {
+        gm_problem_add(p, GM_PROBLEM_VALUE, "/simulation/particles", "%s", err.message);
+        gm_problem_conclude(p);
+        goto fail;
+    }
+
+    /* The work estimate, before anything runs. */
+    double t_max = 0;
+    for (size_t j = 0; j < s->n_times; j++)
+        t_max = fmax(t_max, s->times[j]);
+    size_t total = 0;
+    for (size_t k = 0; k < mix->n; k++)
+        total += counts[k];
+    double per_replica = gm_dsmc_estimate_collisions(mix, counts, s->T_tr, s->T_rot, t_max);
+    size_t threads = opts != NULL && opts->simulate_threads > 0 ? opts->simulate_threads
+                                                                : gm_online_processors();
+    if (threads > so->replicas)
+        threads = so->replicas;
+    double per_collision =
+        GM_DSMC_SECONDS_PER_COLLISION * (1.0 + (double)total / GM_DSMC_CACHE_PARTICLES);
+    double per_particle =
+        (double)s->n_times * GM_DSMC_SECONDS_PER_SAMPLE + GM_DSMC_SECONDS_PER_PARTICLE;
+    double seconds = (double)so->replicas *
+                     (per_replica * per_collision + (double)total * per_particle) / (double)threads;
+    /* One budget for the whole request: the theory's deadline (set from
+     * compute_seconds when the request was read), unless the caller gave the
+     * simulation its own. */
+    double now = gm_clock_seconds();
+    double deadline = opts != NULL && opts->simulate_seconds > 0 ? now + opts->simulate_seconds
+                      : s->deadline > 0                          ? s->deadline
+                                        : now + GM_DEFAULT_DEADLINE_SECONDS;
+    double budget = deadline - now;
+    if (!(seconds <= budget)) {
+        gm_problem_set(p, 422, "simulation-too-large", "Simulation too large",
+                       "the simulation would take about %.3g s (%.3g collisions in %zu "
+                       "replicas of %zu particles up to t = %.4g, on %zu threads), more than "
+                       "the %.3g s left of the budget of one request; ask for fewer particles "
+                       "or replicas, or a shorter time span",
+                       seconds, per_replica * (double)so->replicas, so->replicas, total, t_max,
+                       threads, budget);
+        goto fail;
+    }
+
+    gm_dsmc_params params;
+    memset(&params, 0, sizeof params);
+    params.mix = mix;
+    params.T_tr0 = s->T_tr;
+    params.T_rot0 = s->T_rot;
+    params.times = s->times;
+    params.n_times = s->n_times;
+    params.particles = so->particles;
+    params.replicas = so->replicas;
+    params.seed = so->seed;
+    params.threads = opts != NULL ? opts->simulate_threads : 0;
+    params.deadline = deadline;
+    if (opts != NULL && opts->progress != NULL) {
+        params.progress = opts->progress;
+        params.progress_ctx = opts->progress_ctx;
+        params.progress_interval = 1.0;
+    }
+    int status = opts != NULL && opts->simulate_run != NULL
+                     ? opts->simulate_run(opts->simulate_run_ctx, &params, res, &err)
+                     : gm_dsmc_run(&params, res, &err);
+    if (status != GM_OK) {
+        gm_sim_problem(status, &err, p);
+        goto fail;
+    }
+    free(counts);
+    return 0;
+
+fail:
+    free(counts);
+    gm_dsmc_result_free(res);
+    gm_request_free(req);
+    return -1;
+}
+
+int gm_simulate_render(gm_request *req, const gm_simulate_options *so, const gm_dsmc_result *res,
+                       gm_buf *b, gm_problem *p)
+{
+    /* The theory exactly as /v1/msd renders it, then the simulation inside
+     * its closing brace. */
+    gm_endpoint was = req->endpoint;
+    req->endpoint = GM_ENDPOINT_MSD;
+    int rc = gm_api_render(req, b, p);
+    req->endpoint = was;
+    if (rc != 0)
+        return -1;
+    if (b->len == 0 || b->data[b->len - 1] != '}') {
+        gm_problem_set(p, 503, "out-of-memory", "Out of memory", "the response was cut short");
+        return -1;
+    }
+    b->len--;
+    gm_buf_puts(b, ",\"simulation\":");
+    gm_render_simulation(req, so, res, b);
+    gm_buf_putc(b, '}');
+    if (b->status != GM_BUF_OK) {
+        if (b->status == GM_BUF_TOO_BIG)
+            gm_problem_set(p, 422, "response-too-large", "Response too large",
+                           "the response would be larger than %zu MiB; ask for fewer times",
+                           b->max >> 20);
+        else
+            gm_problem_set(p, 503, "out-of-memory", "Out of memory",
+                           "the server ran out of memory while writing the response");
+        return -1;
+    }
+    return 0;
+}
+
 void gm_simulate_handle(const char *body, size_t length, const gm_api_options *opts,
                         gm_api_reply *reply)
 {
@@ -238,142 +374,32 @@ void gm_simulate_handle(const char *body, size_t length, const gm_api_options *o
         gm_problem_free(&p);
         return;
     }
-    gm_simulate_options so = {GM_SIMULATE_DEFAULT_PARTICLES, GM_SIMULATE_DEFAULT_REPLICAS,
-                              GM_SIMULATE_DEFAULT_SEED};
-    if (cJSON_IsObject(root)) {
-        /* the rest is exactly an msd request */
-        cJSON *item = cJSON_DetachItemFromObjectCaseSensitive(root, "simulation");
-        gm_simulate_parse_options(item, &so, &p);
-        cJSON_Delete(item);
-    }
+    gm_simulate_options so;
     gm_request req;
-    int rc = gm_api_solve(GM_ENDPOINT_SIMULATE, root, opts, NULL, &req, &p);
+    gm_dsmc_result res;
+    int rc = gm_simulate_solve(root, opts, NULL, &req, &so, &res, &p);
     cJSON_Delete(root);
     if (rc != 0) {
         gm_api_reply_problem(reply, &p);
         gm_problem_free(&p);
         return;
     }
-
-    const gm_scene *s = req.scene;
-    const gm_mixture *mix = s->mix;
-    gm_error err;
-    gm_error_clear(&err);
-    size_t *counts = malloc(mix->n * sizeof *counts);
-    gm_dsmc_result res;
-    memset(&res, 0, sizeof res);
     gm_buf b;
     gm_buf_init(&b, GM_API_MAX_RESPONSE);
-    if (counts == NULL) {
-        gm_problem_set(&p, 503, "out-of-memory", "Out of memory", "out of memory");
-        goto fail;
+    if (gm_simulate_render(&req, &so, &res, &b, &p) != 0) {
+        gm_buf_free(&b);
+        gm_api_reply_problem(reply, &p);
+    } else {
+        reply->status = 200;
+        reply->content_type = gm_type_json;
+        reply->body = gm_buf_take(&b, &reply->length);
+        if (reply->body == NULL) {
+            reply->status = 503;
+            gm_api_problem_reply(reply, 503, "out-of-memory", "Out of memory",
+                                 "the server ran out of memory while writing the response");
+        }
     }
-    if (gm_dsmc_layout(mix, so.particles, counts, &err) != GM_OK) {
-        gm_problem_add(&p, GM_PROBLEM_VALUE, "/simulation/particles", "%s", err.message);
-        gm_problem_conclude(&p);
-        goto fail;
-    }
-
-    /* The work estimate, before anything runs. */
-    double t_max = 0;
-    for (size_t j = 0; j < s->n_times; j++)
-        t_max = fmax(t_max, s->times[j]);
-    size_t total = 0;
-    for (size_t k = 0; k < mix->n; k++)
-        total += counts[k];
-    double per_replica = gm_dsmc_estimate_collisions(mix, counts, s->T_tr, s->T_rot, t_max);
-    size_t threads = gm_online_processors();
-    if (threads > so.replicas)
-        threads = so.replicas;
-    double per_collision =
-        GM_DSMC_SECONDS_PER_COLLISION * (1.0 + (double)total / GM_DSMC_CACHE_PARTICLES);
-    double per_particle =
-        (double)s->n_times * GM_DSMC_SECONDS_PER_SAMPLE + GM_DSMC_SECONDS_PER_PARTICLE;
-    double seconds = (double)so.replicas *
-                     (per_replica * per_collision + (double)total * per_particle) / (double)threads;
-    /* One budget for the whole request: the theory's deadline (set from
-     * compute_seconds when the request was read), unless the caller gave the
-     * simulation its own. */
-    double now = gm_clock_seconds();
-    double deadline = opts != NULL && opts->simulate_seconds > 0 ? now + opts->simulate_seconds
-                      : s->deadline > 0                          ? s->deadline
-                                        : now + GM_DEFAULT_DEADLINE_SECONDS;
-    double budget = deadline - now;
-    if (!(seconds <= budget)) {
-        gm_problem_set(&p, 422, "simulation-too-large", "Simulation too large",
-                       "the simulation would take about %.3g s (%.3g collisions in %zu "
-                       "replicas of %zu particles up to t = %.4g, on %zu threads), more than "
-                       "the %.3g s left of the budget of one request; ask for fewer particles "
-                       "or replicas, or a shorter time span",
-                       seconds, per_replica * (double)so.replicas, so.replicas, total, t_max,
-                       threads, budget);
-        goto fail;
-    }
-
-    gm_dsmc_params params;
-    memset(&params, 0, sizeof params);
-    params.mix = mix;
-    params.T_tr0 = s->T_tr;
-    params.T_rot0 = s->T_rot;
-    params.times = s->times;
-    params.n_times = s->n_times;
-    params.particles = so.particles;
-    params.replicas = so.replicas;
-    params.seed = so.seed;
-    params.deadline = deadline;
-    if (opts != NULL && opts->progress != NULL) {
-        params.progress = opts->progress;
-        params.progress_ctx = opts->progress_ctx;
-        params.progress_interval = 1.0;
-    }
-    int status = gm_dsmc_run(&params, &res, &err);
-    if (status != GM_OK) {
-        gm_sim_problem(status, &err, &p);
-        goto fail;
-    }
-
-    /* The theory exactly as /v1/msd renders it, then the simulation inside
-     * its closing brace. */
-    req.endpoint = GM_ENDPOINT_MSD;
-    if (gm_api_render(&req, &b, &p) != 0)
-        goto fail;
-    if (b.len == 0 || b.data[b.len - 1] != '}') {
-        gm_problem_set(&p, 503, "out-of-memory", "Out of memory", "the response was cut short");
-        goto fail;
-    }
-    b.len--;
-    gm_buf_puts(&b, ",\"simulation\":");
-    gm_render_simulation(&req, &so, &res, &b);
-    gm_buf_putc(&b, '}');
-    if (b.status != GM_BUF_OK) {
-        if (b.status == GM_BUF_TOO_BIG)
-            gm_problem_set(&p, 422, "response-too-large", "Response too large",
-                           "the response would be larger than %zu MiB; ask for fewer times",
-                           b.max >> 20);
-        else
-            gm_problem_set(&p, 503, "out-of-memory", "Out of memory",
-                           "the server ran out of memory while writing the response");
-        goto fail;
-    }
-    reply->status = 200;
-    reply->content_type = gm_type_json;
-    reply->body = gm_buf_take(&b, &reply->length);
-    if (reply->body == NULL) {
-        reply->status = 503;
-        gm_api_problem_reply(reply, 503, "out-of-memory", "Out of memory",
-                             "the server ran out of memory while writing the response");
-    }
-    free(counts);
     gm_dsmc_result_free(&res);
     gm_request_free(&req);
-    gm_problem_free(&p);
-    return;
-
-fail:
-    free(counts);
-    gm_dsmc_result_free(&res);
-    gm_buf_free(&b);
-    gm_request_free(&req);
-    gm_api_reply_problem(reply, &p);
     gm_problem_free(&p);
 }

@@ -38,10 +38,14 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "buf.h"
 #include "handle.h"
 #include "problem.h"
+#include "request.h"
+#include "run.h"
 
 struct cJSON;
+struct gm_dsmc_result;
 
 #define GM_SIMULATE_DEFAULT_PARTICLES 10000
 #define GM_SIMULATE_DEFAULT_REPLICAS 4
@@ -57,6 +61,21 @@ typedef struct gm_simulate_options {
  * adding every error to p at /simulation/... (wrong type or unknown field
  * 400, a value out of range 422).  Returns 1 when out is valid. */
 int gm_simulate_parse_options(const struct cJSON *item, gm_simulate_options *out, gm_problem *p);
+
+/* The endpoint for a parsed request tree root (a sweep's point): reads and
+ * removes root's "simulation" member, solves the theory (hint as for
+ * gm_api_solve; may be NULL), checks the work against the budget and runs
+ * the simulation (opts->simulate_run when set).  Returns 0 with req solved
+ * and res filled (the caller renders with gm_simulate_render, then frees
+ * both), or -1 with p holding the problem document (req and res empty). */
+int gm_simulate_solve(struct cJSON *root, const gm_api_options *opts, const gm_api_hint *hint,
+                      gm_request *req, gm_simulate_options *so, struct gm_dsmc_result *res,
+                      gm_problem *p);
+
+/* Appends the endpoint's response (the msd response with "simulation"
+ * inside it) to out.  Returns 0, or -1 with p set. */
+int gm_simulate_render(gm_request *req, const gm_simulate_options *so,
+                       const struct gm_dsmc_result *res, gm_buf *out, gm_problem *p);
 
 /* The whole endpoint, as gm_api_handle for the others. */
 void gm_simulate_handle(const char *body, size_t length, const gm_api_options *opts,

@@ -2,7 +2,7 @@
  *
  *   granmix [--csv] ENDPOINT [FILE]
  *   granmix [--csv | --ndjson] sweep [FILE]
- *   granmix simulate [FILE]
+ *   granmix [--threads N] simulate [FILE]
  *
  * Reads one request (FILE, or stdin when FILE is absent or "-"), hands it to
  * gm_api_handle exactly as the server does, and prints the reply body and a
@@ -37,7 +37,7 @@ static void gm_usage(FILE *out)
 {
     fputs("usage: granmix [--csv] ENDPOINT [FILE]\n"
           "       granmix [--csv | --ndjson] sweep [FILE]\n"
-          "       granmix simulate [FILE]\n"
+          "       granmix [--threads N] simulate [FILE]\n"
           "       granmix --help | --version\n"
           "\n"
           "Kinetic theory of polydisperse granular gases of rough particles: reads one\n"
@@ -65,6 +65,8 @@ static void gm_usage(FILE *out)
           "                flat table with one row per point (and time)\n"
           "  --ndjson      sweep only: one JSON line per point (POST /v1/sweep with\n"
           "                Accept: application/x-ndjson)\n"
+          "  --threads N   simulations only: N threads (default: one per processor);\n"
+          "                the numbers do not depend on it\n"
           "  --help        this text\n"
           "  --version     the version\n"
           "\n"
@@ -228,6 +230,13 @@ int main(int argc, char **argv)
             opts.format = GM_FORMAT_CSV;
         } else if (!options_done && strcmp(a, "--ndjson") == 0) {
             opts.format = GM_FORMAT_NDJSON;
+        } else if (!options_done && strcmp(a, "--threads") == 0) {
+            char *end = NULL;
+            long t = i + 1 < argc ? strtol(argv[i + 1], &end, 10) : 0;
+            if (end == NULL || *end != '\0' || t < 1 || t > 1024)
+                return gm_usage_error("--threads needs a count in [1, 1024]", "", "");
+            opts.simulate_threads = (size_t)t;
+            i++;
         } else if (!options_done && a[0] == '-' && a[1] != '\0') {
             return gm_usage_error("unknown option '", a, "'");
         } else if (endpoint_name == NULL) {

@@ -611,7 +611,8 @@ typedef struct gm_run {
     const gm_dsmc_params *p;
     const size_t *counts;
     const gm_time_slot *slots;
-    double *store; /* [r][4][n][n_times] */
+    size_t first, end; /* the replicas of this part */
+    double *store;     /* [r - first][4][n][n_times] */
     uint64_t *collisions, *candidates;
     atomic_size_t next_replica;
     atomic_size_t replicas_done;
@@ -643,7 +644,8 @@ static int run_replica(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *er
     int status = gm_dsmc_replica_init(rep, p->T_tr0, p->T_rot0, p->seed, r, err);
     if (status != GM_OK)
         return status;
-    double *out = run->store + r * 4 * n * nt;
+    size_t at = r - run->first;
+    double *out = run->store + at * 4 * n * nt;
     double *obs = malloc(4 * n * sizeof *obs);
     if (obs == NULL)
         return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the observables");
@@ -675,8 +677,8 @@ static int run_replica(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *er
     free(obs);
     uint64_t c = gm_dsmc_replica_collisions(rep);
     atomic_fetch_add(&run->collisions_done, c - reported);
-    run->collisions[r] = c;
-    run->candidates[r] = gm_dsmc_replica_candidates(rep);
+    run->collisions[at] = c;
+    run->candidates[at] = gm_dsmc_replica_candidates(rep);
     return GM_OK;
 }
 
@@ -693,7 +695,7 @@ static void *run_worker(void *arg)
     }
     while (rep != NULL && !atomic_load(&run->stop)) {
         size_t r = atomic_fetch_add(&run->next_replica, 1);
-        if (r >= run->p->replicas)
+        if (r >= run->end)
             break;
         if (run_replica(run, rep, r, &err) != GM_OK) {
             run_fail(run, &err);
@@ -761,10 +763,10 @@ static int alloc_result(gm_dsmc_result *res, size_t n, size_t nt, gm_error *err)
 }
 
 /* Means and standard errors over the replicas, in replica order. */
-static void reduce(const gm_run *run, gm_dsmc_result *res)
+static void reduce(const gm_dsmc_params *p, const double *store, gm_dsmc_result *res)
 {
-    const gm_mixture *mix = run->p->mix;
-    size_t n = mix->n, nt = run->p->n_times, R = run->p->replicas;
+    const gm_mixture *mix = p->mix;
+    size_t n = mix->n, nt = p->n_times, R = p->replicas;
     double *mean[4] = {res->T_tr, res->T_rot, res->msd, res->vacf};
     double *sem[4] = {res->T_tr_err, res->T_rot_err, res->msd_err, res->vacf_err};
     for (size_t q = 0; q < 4; q++) {
@@ -773,10 +775,10 @@ static void reduce(const gm_run *run, gm_dsmc_result *res)
                 size_t at = (q * n + k) * nt + j;
                 double sum = 0;
                 for (size_t r = 0; r < R; r++)
-                    sum += run->store[r * 4 * n * nt + at];
+                    sum += store[r * 4 * n * nt + at];
                 double m = sum / (double)R, ss = 0;
                 for (size_t r = 0; r < R; r++) {
-                    double d = run->store[r * 4 * n * nt + at] - m;
+                    double d = store[r * 4 * n * nt + at] - m;
                     ss += d * d;
                 }
                 int absent = q == 1 && !mix->rotates[k];
@@ -795,7 +797,8 @@ static size_t online_processors(void)
 }
 
 /* Waits for every worker, calling the progress callback in between. */
-static void wait_workers(gm_run *run, size_t threads, double started, double estimate)
+static void wait_workers(gm_run *run, size_t threads, double started, double estimate,
+                         size_t count)
 {
     const gm_dsmc_params *p = run->p;
     double interval = p->progress_interval > 0 ? p->progress_interval : 1.0;
@@ -815,7 +818,7 @@ static void wait_workers(gm_run *run, size_t threads, double started, double est
         if (run->workers_done >= threads)
             break;
         pthread_mutex_unlock(&run->lock);
-        gm_dsmc_progress pr = {.replicas = p->replicas,
+        gm_dsmc_progress pr = {.replicas = count,
                                .replicas_done = atomic_load(&run->replicas_done),
                                .collisions = atomic_load(&run->collisions_done),
                                .estimated_collisions = estimate,
@@ -831,45 +834,36 @@ static void wait_workers(gm_run *run, size_t threads, double started, double est
     pthread_mutex_unlock(&run->lock);
 }
 
-int gm_dsmc_run(const gm_dsmc_params *p, gm_dsmc_result *res, gm_error *err)
+/* Runs replicas [first, first + count) of the run p into store, collisions
+ * and candidates (length count each, replica first at index 0).  threads
+ * used goes to *used. */
+static int run_part(const gm_dsmc_params *p, const size_t *counts, size_t first, size_t count,
+                    double *store, uint64_t *collisions, uint64_t *candidates, size_t *used,
+                    gm_error *err)
 {
-    memset(res, 0, sizeof *res);
-    int status = check_params(p, err);
-    if (status != GM_OK)
-        return status;
-    const gm_mixture *mix = p->mix;
-    size_t n = mix->n, nt = p->n_times, R = p->replicas;
-    status = alloc_result(res, n, nt, err);
-    if (status != GM_OK)
-        return status;
-    status = gm_dsmc_layout(mix, p->particles, res->counts, err);
-    if (status != GM_OK) {
-        gm_dsmc_result_free(res);
-        return status;
-    }
-
+    size_t nt = p->n_times;
+    *used = 0;
+    if (count == 0)
+        return GM_OK;
     gm_run run;
     memset(&run, 0, sizeof run);
     run.p = p;
-    run.counts = res->counts;
+    run.counts = counts;
+    run.first = first;
+    run.end = first + count;
     gm_time_slot *slots = malloc(nt * sizeof *slots);
-    run.store = malloc(4 * R * n * nt * sizeof *run.store);
-    run.collisions = calloc(2 * R, sizeof *run.collisions);
-    if (slots == NULL || run.store == NULL || run.collisions == NULL) {
-        free(slots);
-        free(run.store);
-        free(run.collisions);
-        gm_dsmc_result_free(res);
+    if (slots == NULL)
         return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the simulation");
-    }
-    run.candidates = run.collisions + R;
+    run.store = store;
+    run.collisions = collisions;
+    run.candidates = candidates;
     for (size_t j = 0; j < nt; j++) {
         slots[j].t = p->times[j];
         slots[j].j = j;
     }
     qsort(slots, nt, sizeof *slots, time_slot_cmp);
     run.slots = slots;
-    atomic_init(&run.next_replica, 0);
+    atomic_init(&run.next_replica, first);
     atomic_init(&run.replicas_done, 0);
     atomic_init(&run.collisions_done, 0);
     atomic_init(&run.stop, 0);
@@ -878,10 +872,10 @@ int gm_dsmc_run(const gm_dsmc_params *p, gm_dsmc_result *res, gm_error *err)
     gm_error_clear(&run.err);
 
     size_t threads = p->threads > 0 ? p->threads : online_processors();
-    if (threads > R)
-        threads = R;
-    double estimate = (double)R * gm_dsmc_estimate_collisions(mix, res->counts, p->T_tr0, p->T_rot0,
-                                                              slots[nt - 1].t);
+    if (threads > count)
+        threads = count;
+    double estimate = (double)count * gm_dsmc_estimate_collisions(p->mix, counts, p->T_tr0,
+                                                                  p->T_rot0, slots[nt - 1].t);
     double started = gm_clock_seconds();
     pthread_t *tids = malloc(threads * sizeof *tids);
     size_t started_threads = 0;
@@ -893,34 +887,96 @@ int gm_dsmc_run(const gm_dsmc_params *p, gm_dsmc_result *res, gm_error *err)
     if (started_threads == 0) {
         run_worker(&run); /* no thread could start: run here */
     } else {
-        wait_workers(&run, started_threads, started, estimate);
+        wait_workers(&run, started_threads, started, estimate, count);
         for (size_t w = 0; w < started_threads; w++)
             pthread_join(tids[w], NULL);
     }
     free(tids);
-
-    status = run.status;
-    if (status == GM_OK) {
-        reduce(&run, res);
-        res->replicas = R;
-        res->particles = 0;
-        for (size_t k = 0; k < n; k++)
-            res->particles += res->counts[k];
-        for (size_t r = 0; r < R; r++) {
-            res->collisions += run.collisions[r];
-            res->candidates += run.candidates[r];
-        }
-        res->threads = started_threads > 0 ? started_threads : 1;
-        res->seconds = gm_clock_seconds() - started;
-    } else if (err != NULL) {
+    int status = run.status;
+    if (status != GM_OK && err != NULL)
         *err = run.err;
-    }
+    *used = started_threads > 0 ? started_threads : 1;
     pthread_cond_destroy(&run.finished);
     pthread_mutex_destroy(&run.lock);
     free(slots);
-    free(run.store);
-    free(run.collisions);
+    return status;
+}
+
+size_t gm_dsmc_replica_values(const gm_dsmc_params *p) { return 4 * p->mix->n * p->n_times; }
+
+int gm_dsmc_run_part(const gm_dsmc_params *p, size_t first, size_t count, double *store,
+                     uint64_t *collisions, uint64_t *candidates, size_t *threads, gm_error *err)
+{
+    int status = check_params(p, err);
     if (status != GM_OK)
+        return status;
+    if (first > p->replicas || count > p->replicas - first)
+        return gm_fail(err, GM_EINVAL, -1, "replicas", "replicas %zu..%zu are not in the run",
+                       first, first + count);
+    size_t *counts = malloc(p->mix->n * sizeof *counts);
+    if (counts == NULL)
+        return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the simulation");
+    status = gm_dsmc_layout(p->mix, p->particles, counts, err);
+    size_t used = 0;
+    if (status == GM_OK)
+        status = run_part(p, counts, first, count, store, collisions, candidates, &used, err);
+    free(counts);
+    if (threads != NULL)
+        *threads = used;
+    return status;
+}
+
+int gm_dsmc_reduce(const gm_dsmc_params *p, const double *store, const uint64_t *collisions,
+                   const uint64_t *candidates, gm_dsmc_result *res, gm_error *err)
+{
+    memset(res, 0, sizeof *res);
+    int status = check_params(p, err);
+    if (status != GM_OK)
+        return status;
+    size_t n = p->mix->n, nt = p->n_times, R = p->replicas;
+    status = alloc_result(res, n, nt, err);
+    if (status == GM_OK)
+        status = gm_dsmc_layout(p->mix, p->particles, res->counts, err);
+    if (status != GM_OK) {
         gm_dsmc_result_free(res);
+        return status;
+    }
+    reduce(p, store, res);
+    res->replicas = R;
+    res->particles = 0;
+    for (size_t k = 0; k < n; k++)
+        res->particles += res->counts[k];
+    for (size_t r = 0; r < R; r++) {
+        res->collisions += collisions[r];
+        res->candidates += candidates[r];
+    }
+    return GM_OK;
+}
+
+int gm_dsmc_run(const gm_dsmc_params *p, gm_dsmc_result *res, gm_error *err)
+{
+    memset(res, 0, sizeof *res);
+    int status = check_params(p, err);
+    if (status != GM_OK)
+        return status;
+    size_t R = p->replicas;
+    double *store = malloc(R * gm_dsmc_replica_values(p) * sizeof *store);
+    uint64_t *tally = calloc(2 * R, sizeof *tally);
+    if (store == NULL || tally == NULL) {
+        free(store);
+        free(tally);
+        return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the simulation");
+    }
+    double started = gm_clock_seconds();
+    size_t threads = 0;
+    status = gm_dsmc_run_part(p, 0, R, store, tally, tally + R, &threads, err);
+    if (status == GM_OK)
+        status = gm_dsmc_reduce(p, store, tally, tally + R, res, err);
+    if (status == GM_OK) {
+        res->threads = threads;
+        res->seconds = gm_clock_seconds() - started;
+    }
+    free(store);
+    free(tally);
     return status;
 }

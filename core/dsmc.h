@@ -198,6 +198,30 @@ double gm_dsmc_estimate_collisions(const gm_mixture *mix, const size_t *counts, 
  * is empty. */
 int gm_dsmc_run(const gm_dsmc_params *params, gm_dsmc_result *res, gm_error *err);
 
+/* The run in parts, for callers that spread the replicas over processes
+ * (MPI ranks): each part runs some replicas, the raw observables of all of
+ * them are brought together in replica order, and gm_dsmc_reduce makes of
+ * them exactly the result gm_dsmc_run gives (gm_dsmc_run is one part of
+ * every replica followed by the reduction).  A replica's numbers depend on
+ * (seed, replica index) only, and the reduction sums in replica order, so
+ * the bytes do not depend on how the replicas were spread.
+ *
+ * gm_dsmc_replica_values: doubles of raw observables per replica,
+ * 4 x species x times.
+ * gm_dsmc_run_part: runs replicas [first, first + count) of p (count may be
+ * 0) on p->threads threads (at most count), writing replica first + r at
+ * store + r * values, collisions[r] and candidates[r]; the threads used go
+ * to *threads (may be NULL).  Progress reports count this part's replicas.
+ * Errors as gm_dsmc_run.
+ * gm_dsmc_reduce: means and standard errors of all p->replicas replicas
+ * from store (replica order), summed collisions and candidates; threads and
+ * seconds of res are left 0 for the caller. */
+size_t gm_dsmc_replica_values(const gm_dsmc_params *p);
+int gm_dsmc_run_part(const gm_dsmc_params *p, size_t first, size_t count, double *store,
+                     uint64_t *collisions, uint64_t *candidates, size_t *threads, gm_error *err);
+int gm_dsmc_reduce(const gm_dsmc_params *p, const double *store, const uint64_t *collisions,
+                   const uint64_t *candidates, gm_dsmc_result *res, gm_error *err);
+
 /* Frees what res owns; an empty (zeroed) result is a no-op. */
 void gm_dsmc_result_free(gm_dsmc_result *res);
 
