@@ -307,4 +307,22 @@ reliability:
 -include $(wildcard $(FUZZ_BUILD)/*/*.d)
 # ---- end of reliability -----------------------------------------------------------
 
+# ---- MPI and Slurm (mpi/, deploy/slurm/) -------------------------------------
+# make mpi: bin/granmix-mpi, `granmix simulate` with the replicas spread over
+# MPI ranks (Open MPI from Debian; the normal build does not need it).
+# tests/scripts/test_mpi.sh and test_slurm.sh (a single-node Slurm started
+# by the test) need both; `make test` installs them with the others.
+DEB_MPI   := openmpi-bin libopenmpi-dev slurm-wlm munge
+MPICC     ?= mpicc
+.PHONY: mpi deps-mpi
+test: deps-mpi
+scripts: $(BINDIR)/granmix-mpi
+deps-mpi: deps
+	@$(MAKE) --no-print-directory deps DEB_ALL="$(DEB_MPI)"
+mpi: deps-check $(BINDIR)/granmix-mpi
+$(BINDIR)/granmix-mpi: mpi/granmix_mpi.c $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
+	@mkdir -p $(dir $@)
+	$(MPICC) $(CFLAGS) $^ -o $@ $(LDLIBS)
+# ---- end of MPI and Slurm -------------------------------------------------------
+
 -include $(wildcard $(BUILD)/*/*.d $(BUILD)/tests/*.d)
