@@ -219,11 +219,9 @@ static void gm_sim_problem(int rc, const gm_error *err, gm_problem *p)
     }
 }
 
-int gm_simulate_solve(cJSON *root, const gm_api_options *opts, const gm_api_hint *hint,
-                      gm_request *req, gm_simulate_options *so, gm_dsmc_result *res,
-                      gm_problem *p)
+int gm_simulate_prepare(cJSON *root, const gm_api_options *opts, const gm_api_hint *hint,
+                        gm_request *req, gm_simulate_options *so, gm_problem *p)
 {
-    memset(res, 0, sizeof *res);
     memset(req, 0, sizeof *req);
     so->particles = GM_SIMULATE_DEFAULT_PARTICLES;
     so->replicas = GM_SIMULATE_DEFAULT_REPLICAS;
@@ -234,9 +232,13 @@ int gm_simulate_solve(cJSON *root, const gm_api_options *opts, const gm_api_hint
         gm_simulate_parse_options(item, so, p);
         cJSON_Delete(item);
     }
-    if (gm_api_solve(GM_ENDPOINT_SIMULATE, root, opts, hint, req, p) != 0)
-        return -1;
+    return gm_api_solve(GM_ENDPOINT_SIMULATE, root, opts, hint, req, p) == 0 ? 0 : -1;
+}
 
+int gm_simulate_run(const gm_request *req, const gm_simulate_options *so,
+                    const gm_api_options *opts, gm_dsmc_result *res, gm_problem *p)
+{
+    memset(res, 0, sizeof *res);
     const gm_scene *s = req->scene;
     const gm_mixture *mix = s->mix;
     gm_error err;
@@ -319,8 +321,21 @@ int gm_simulate_solve(cJSON *root, const gm_api_options *opts, const gm_api_hint
 fail:
     free(counts);
     gm_dsmc_result_free(res);
-    gm_request_free(req);
     return -1;
+}
+
+int gm_simulate_solve(cJSON *root, const gm_api_options *opts, const gm_api_hint *hint,
+                      gm_request *req, gm_simulate_options *so, gm_dsmc_result *res,
+                      gm_problem *p)
+{
+    memset(res, 0, sizeof *res);
+    if (gm_simulate_prepare(root, opts, hint, req, so, p) != 0)
+        return -1;
+    if (gm_simulate_run(req, so, opts, res, p) != 0) {
+        gm_request_free(req);
+        return -1;
+    }
+    return 0;
 }
 
 int gm_simulate_render(gm_request *req, const gm_simulate_options *so, const gm_dsmc_result *res,

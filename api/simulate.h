@@ -72,6 +72,15 @@ int gm_simulate_solve(struct cJSON *root, const gm_api_options *opts, const gm_a
                       gm_request *req, gm_simulate_options *so, struct gm_dsmc_result *res,
                       gm_problem *p);
 
+/* gm_simulate_solve in its two steps: the theory (reads and removes
+ * root's "simulation" into so; 0 with req solved, or -1 with p set and req
+ * empty), then the simulation of the solved req (0 with res filled, or -1
+ * with p set; req stays the caller's either way). */
+int gm_simulate_prepare(struct cJSON *root, const gm_api_options *opts, const gm_api_hint *hint,
+                        gm_request *req, gm_simulate_options *so, gm_problem *p);
+int gm_simulate_run(const gm_request *req, const gm_simulate_options *so,
+                    const gm_api_options *opts, struct gm_dsmc_result *res, gm_problem *p);
+
 /* Appends the endpoint's response (the msd response with "simulation"
  * inside it) to out.  Returns 0, or -1 with p set. */
 int gm_simulate_render(gm_request *req, const gm_simulate_options *so,

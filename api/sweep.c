@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "buf.h"
+#include "core/dsmc.h"
 #include "core/limits.h"
 #include "core/scene.h"
 #include "json_write.h"
@@ -18,6 +19,8 @@
 #include "render.h"
 #include "request.h"
 #include "run.h"
+#include "shard.h"
+#include "simulate.h"
 
 #ifndef GM_VERSION
 #define GM_VERSION "unknown"
@@ -58,6 +61,13 @@ struct gm_sweep {
     size_t n_axes;
     double budget;   /* seconds */
     double deadline; /* gm_clock_seconds() value */
+    double simulate_seconds; /* opts->simulate_seconds (the CLI: no limit) */
+    size_t simulate_threads;
+
+    /* a shard (gm_sweep_set_shard): points [first, end) of shard k of n;
+     * n = 0: the whole sweep */
+    size_t shard_k, shard_n, first, end;
+    size_t q; /* the point being written */
 
     /* from the base, for the CSV header and the continuation arrays */
     size_t n_species; /* 0 when base.species is not a usable array */
@@ -463,7 +473,9 @@ static double gm_base_times(const gm_sweep *sw)
 static void gm_check_size(gm_sweep *sw, size_t n_points, gm_problem *p)
 {
     double nt = gm_base_times(sw), ns = (double)sw->n_species;
-    double per_time = sw->endpoint == GM_ENDPOINT_MSD ? ns + 2 : 2 * ns + 1;
+    double per_time = sw->endpoint == GM_ENDPOINT_MSD        ? ns + 2
+                      : sw->endpoint == GM_ENDPOINT_SIMULATE ? 9 * ns + 2
+                                                             : 2 * ns + 1;
     double per_point = 25.0 * (nt * per_time + 6 * ns) + 120 * ns + 800;
     double total = per_point * (double)n_points;
     if (total > (double)(GM_SWEEP_MAX_BYTES - GM_SWEEP_TRAILER_RESERVE))
@@ -523,6 +535,8 @@ gm_sweep *gm_sweep_open(const char *body, size_t length, const gm_api_options *o
     sw->budget = opts != NULL && opts->compute_seconds > 0 ? opts->compute_seconds
                                                            : GM_DEFAULT_DEADLINE_SECONDS;
     sw->deadline = gm_clock_seconds() + sw->budget;
+    sw->simulate_seconds = opts != NULL ? opts->simulate_seconds : 0;
+    sw->simulate_threads = opts != NULL ? opts->simulate_threads : 0;
     sw->continuation = 1;
     sw->root = gm_request_read_json(body != NULL ? body : "", body != NULL ? length : 0, &p);
     if (sw->root == NULL)
@@ -538,7 +552,7 @@ gm_sweep *gm_sweep_open(const char *body, size_t length, const gm_api_options *o
     gm_sweep_collect(sw->root, "", gm_sweep_fields, GM_COUNT(gm_sweep_fields), f,
                      "endpoint, base, axes, continuation", &p);
 
-    const char *endpoints = "\"temperatures\", \"diffusion\" or \"msd\"";
+    const char *endpoints = "\"temperatures\", \"diffusion\", \"msd\" or \"simulate\"";
     if (f[SW_ENDPOINT] == NULL) {
         gm_problem_add(&p, GM_PROBLEM_SHAPE, "/endpoint", "is required: %s", endpoints);
     } else if (!cJSON_IsString(f[SW_ENDPOINT])) {
@@ -546,8 +560,14 @@ gm_sweep *gm_sweep_open(const char *body, size_t length, const gm_api_options *o
                        gm_json_type_name(f[SW_ENDPOINT]));
     } else {
         int e = gm_endpoint_from_name(f[SW_ENDPOINT]->valuestring);
-        if (e == GM_ENDPOINT_TEMPERATURES || e == GM_ENDPOINT_DIFFUSION || e == GM_ENDPOINT_MSD) {
+        if (e == GM_ENDPOINT_TEMPERATURES || e == GM_ENDPOINT_DIFFUSION || e == GM_ENDPOINT_MSD ||
+            e == GM_ENDPOINT_SIMULATE) {
             sw->endpoint = (gm_endpoint)e;
+            if (e == GM_ENDPOINT_SIMULATE && sw->simulate_seconds > 0) {
+                /* simulations get the caller's simulation budget */
+                sw->budget = sw->simulate_seconds;
+                sw->deadline = gm_clock_seconds() + sw->budget;
+            }
         } else {
             const char *v = f[SW_ENDPOINT]->valuestring;
             gm_problem_add(&p, GM_PROBLEM_VALUE, "/endpoint", "must be %s, got \"%.*s\"", endpoints,
@@ -662,6 +682,12 @@ static void gm_base_name(const gm_sweep *sw, size_t k, char *out, size_t size)
         snprintf(out, size, "%zu", k + 1);
 }
 
+/* The simulation's columns of a simulate sweep, per species after the
+ * theory's msd: the series of the "simulation" member of the response. */
+static const char *const gm_sim_columns[] = {"sim_T_tr", "sim_T_tr_err", "sim_T_rot",
+                                             "sim_T_rot_err", "sim_msd", "sim_msd_err",
+                                             "sim_vacf", "sim_vacf_err"};
+
 static void gm_csv_header(gm_sweep *sw, gm_buf *b)
 {
     for (size_t i = 0; i < sw->n_axes; i++) {
@@ -698,9 +724,14 @@ static void gm_csv_header(gm_sweep *sw, gm_buf *b)
         } else {
             gm_csv_column(b, "msd", name);
             mid += 1;
+            if (sw->endpoint == GM_ENDPOINT_SIMULATE) {
+                for (size_t c = 0; c < GM_COUNT(gm_sim_columns); c++)
+                    gm_csv_column(b, gm_sim_columns[c], name);
+                mid += GM_COUNT(gm_sim_columns);
+            }
         }
     }
-    if (sw->has_times && sw->endpoint == GM_ENDPOINT_MSD) {
+    if (sw->has_times && (sw->endpoint == GM_ENDPOINT_MSD || sw->endpoint == GM_ENDPOINT_SIMULATE)) {
         gm_buf_puts(b, ",msd_total");
         mid += 1;
     }
@@ -722,7 +753,8 @@ static void gm_csv_row_start(const gm_sweep *sw, const double *values, int statu
 }
 
 /* The rows of a solved point. */
-static void gm_csv_point(const gm_sweep *sw, const double *values, const gm_request *req, gm_buf *b)
+static void gm_csv_point(const gm_sweep *sw, const double *values, const gm_request *req,
+                         const gm_dsmc_result *res, gm_buf *b)
 {
     const gm_scene *s = req->scene;
     const int *rot = s->mix->rotates;
@@ -756,8 +788,14 @@ static void gm_csv_point(const gm_sweep *sw, const double *values, const gm_requ
             } else {
                 gm_csv_number(b, s->msd ? s->msd[at] : NAN);
             }
+            if (sw->endpoint == GM_ENDPOINT_SIMULATE && res != NULL && res->n_times == nt) {
+                const double *series[] = {res->T_tr, res->T_tr_err, res->T_rot, res->T_rot_err,
+                                          res->msd,  res->msd_err,  res->vacf,  res->vacf_err};
+                for (size_t c = 0; c < GM_COUNT(series); c++)
+                    gm_csv_number(b, series[c][at]);
+            }
         }
-        if (sw->endpoint == GM_ENDPOINT_MSD)
+        if (sw->endpoint == GM_ENDPOINT_MSD || sw->endpoint == GM_ENDPOINT_SIMULATE)
             gm_csv_number(b, s->msd_total ? s->msd_total[j] : NAN);
         gm_buf_puts(b, ",\n");
         if (b->status != GM_BUF_OK)
@@ -789,13 +827,25 @@ static void gm_point_open(const gm_sweep *sw, const size_t *index, const double 
     gm_json_put_doubles(b, values, sw->n_axes, 1);
 }
 
-static void gm_put_meta(const gm_sweep *sw, gm_buf *b)
+void gm_sweep_meta_of(const gm_sweep *sw, gm_sweep_meta *m)
 {
-    const gm_sweep_stats *st = &sw->stats;
+    memset(m, 0, sizeof *m);
+    m->endpoint = sw->endpoint;
+    m->format = sw->format;
+    m->continuation = sw->continuation;
+    m->budget = sw->budget;
+    m->stats = sw->stats;
+    m->too_large = sw->too_large;
+    m->too_large_points = sw->too_large_points;
+}
+
+void gm_sweep_put_meta(gm_buf *b, const gm_sweep_meta *m)
+{
+    const gm_sweep_stats *st = &m->stats;
     gm_buf_puts(b, "\"meta\":{\"version\":");
     gm_json_put_string(b, GM_VERSION);
     gm_json_put_key(b, "endpoint", 0);
-    gm_json_put_string(b, gm_endpoint_name(sw->endpoint));
+    gm_json_put_string(b, gm_endpoint_name(m->endpoint));
     gm_json_put_key(b, "points", 0);
     gm_json_put_long(b, (long)st->points);
     gm_json_put_key(b, "succeeded", 0);
@@ -803,7 +853,7 @@ static void gm_put_meta(const gm_sweep *sw, gm_buf *b)
     gm_json_put_key(b, "failed", 0);
     gm_json_put_long(b, (long)st->failed);
     gm_json_put_key(b, "continuation", 0);
-    gm_buf_puts(b, sw->continuation ? "true" : "false");
+    gm_buf_puts(b, m->continuation ? "true" : "false");
     gm_json_put_key(b, "hcs_iterations", 0);
     gm_json_put_long(b, st->hcs_iterations);
     gm_json_put_key(b, "warnings", 0);
@@ -814,20 +864,38 @@ static void gm_put_meta(const gm_sweep *sw, gm_buf *b)
         snprintf(text, sizeof text,
                  "the compute budget of %g s ran out: %zu point(s) were not computed and carry a "
                  "503 budget-exceeded problem document",
-                 sw->budget, st->out_of_budget);
+                 m->budget, st->out_of_budget);
         gm_json_put_string(b, text);
         first = 0;
     }
-    if (sw->too_large) {
+    if (m->too_large) {
         snprintf(text, sizeof text,
                  "the output reached the %zu MiB ceiling: %zu point(s) carry a 422 "
                  "sweep-too-large problem document instead of their response",
-                 GM_SWEEP_MAX_BYTES >> 20, sw->too_large_points);
+                 GM_SWEEP_MAX_BYTES >> 20, m->too_large_points);
         if (!first)
             gm_buf_putc(b, ',');
         gm_json_put_string(b, text);
     }
     gm_buf_puts(b, "]}");
+}
+
+static void gm_put_meta(const gm_sweep *sw, gm_buf *b)
+{
+    gm_sweep_meta m;
+    gm_sweep_meta_of(sw, &m);
+    gm_sweep_put_meta(b, &m);
+}
+
+int gm_sweep_set_shard(gm_sweep *sw, size_t k, size_t n)
+{
+    if (n < 1 || k < 1 || k > n)
+        return -1;
+    sw->shard_k = k;
+    sw->shard_n = n;
+    sw->first = (size_t)((unsigned long long)sw->stats.points * (k - 1) / n);
+    sw->end = (size_t)((unsigned long long)sw->stats.points * k / n);
+    return 0;
 }
 
 /* ---- running -------------------------------------------------------------- */
@@ -881,17 +949,17 @@ static void gm_sweep_remember(gm_sweep *sw, const gm_scene *s, size_t j)
 /* Writes a point's piece: its JSON object, NDJSON line or CSV rows, from
  * the solved req (and its rendered body) or from the problem p. */
 static void gm_sweep_write(const gm_sweep *sw, const size_t *index, const double *values,
-                           int solved, const gm_request *req, const gm_buf *body,
-                           const gm_problem *p, gm_buf *piece)
+                           int solved, const gm_request *req, const gm_dsmc_result *res,
+                           const gm_buf *body, const gm_problem *p, gm_buf *piece)
 {
     if (sw->format == GM_FORMAT_CSV) {
         if (solved)
-            gm_csv_point(sw, values, req, piece);
+            gm_csv_point(sw, values, req, res, piece);
         else
             gm_csv_failed(sw, values, p, piece);
         return;
     }
-    if (sw->format == GM_FORMAT_JSON && sw->stats.done > 0)
+    if (sw->format == GM_FORMAT_JSON && sw->q > 0)
         gm_buf_putc(piece, ',');
     gm_point_open(sw, index, values, piece);
     if (solved) {
@@ -916,6 +984,76 @@ static void gm_too_large_problem(gm_problem *p)
                    GM_SWEEP_MAX_BYTES >> 20);
 }
 
+/* The theory of a simulate point: a copy of the base (the simulation's
+ * options are read from it and removed) through gm_simulate_prepare.
+ * Returns 1 with req solved (remembered for continuation), else 0 with p
+ * set; so gets the options. */
+static int gm_sweep_simulate_theory(gm_sweep *sw, const size_t *index, const gm_api_options *opts,
+                                    const gm_api_hint *hint, gm_request *req,
+                                    gm_simulate_options *so, gm_problem *p)
+{
+    cJSON *copy = cJSON_Duplicate(sw->base, 1);
+    if (copy == NULL) {
+        gm_problem_set(p, 503, "out-of-memory", "Out of memory",
+                       "the server ran out of memory for this point");
+        return 0;
+    }
+    int rc = gm_simulate_prepare(copy, opts, hint, req, so, p);
+    cJSON_Delete(copy);
+    if (rc != 0)
+        return 0;
+    if (req->scene->start == GM_START_HCS)
+        sw->stats.hcs_iterations += req->scene->hcs_iterations;
+    gm_sweep_remember(sw, req->scene, index[sw->n_axes - 1]);
+    return 1;
+}
+
+/* A simulate point: the theory, then the simulation, then (unless CSV)
+ * the endpoint's response in body.  Returns 1 when solved. */
+static int gm_sweep_simulate(gm_sweep *sw, const size_t *index, gm_api_options *opts,
+                             const gm_api_hint *hint, gm_request *req, gm_dsmc_result *res,
+                             gm_buf *body, gm_problem *p)
+{
+    gm_simulate_options so;
+    if (!gm_sweep_simulate_theory(sw, index, opts, hint, req, &so, p))
+        return 0;
+    opts->simulate_seconds = 0; /* the simulation ends with the sweep's deadline */
+    opts->simulate_threads = sw->simulate_threads;
+    if (gm_simulate_run(req, &so, opts, res, p) != 0)
+        return 0;
+    return sw->format == GM_FORMAT_CSV || gm_simulate_render(req, &so, res, body, p) == 0;
+}
+
+/* Solves a point before this shard's first one without writing it, so
+ * that continuation carries exactly what it carries in the whole sweep
+ * (the same guesses in the same order; see gm_sweep_set_shard). */
+static void gm_sweep_replay(gm_sweep *sw, const size_t *index)
+{
+    if (!sw->continuation || gm_clock_seconds() > sw->deadline)
+        return;
+    gm_problem p;
+    gm_problem_init(&p);
+    gm_request req;
+    memset(&req, 0, sizeof req);
+    gm_api_options opts;
+    memset(&opts, 0, sizeof opts);
+    opts.format = GM_FORMAT_JSON;
+    opts.compute_seconds = sw->budget;
+    gm_api_hint hint;
+    gm_sweep_guess(sw, index[sw->n_axes - 1], index[0], &hint);
+    hint.deadline = sw->deadline;
+    long iterations = sw->stats.hcs_iterations;
+    if (sw->endpoint == GM_ENDPOINT_SIMULATE) {
+        gm_simulate_options so;
+        gm_sweep_simulate_theory(sw, index, &opts, &hint, &req, &so, &p);
+    } else if (gm_api_solve(sw->endpoint, sw->base, &opts, &hint, &req, &p) == 0) {
+        gm_sweep_remember(sw, req.scene, index[sw->n_axes - 1]);
+    }
+    sw->stats.hcs_iterations = iterations; /* counted by the shard that writes it */
+    gm_request_free(&req);
+    gm_problem_free(&p);
+}
+
 /* Computes one point into piece.  body is scratch for the response. */
 static void gm_sweep_point(gm_sweep *sw, const size_t *index, const double *values, gm_buf *piece,
                            gm_buf *body)
@@ -924,6 +1062,8 @@ static void gm_sweep_point(gm_sweep *sw, const size_t *index, const double *valu
     gm_problem_init(&p);
     gm_request req;
     memset(&req, 0, sizeof req);
+    gm_dsmc_result res;
+    memset(&res, 0, sizeof res);
     int solved = 0;
     gm_buf_reset(body);
 
@@ -944,7 +1084,9 @@ static void gm_sweep_point(gm_sweep *sw, const size_t *index, const double *valu
         gm_api_hint hint;
         gm_sweep_guess(sw, index[sw->n_axes - 1], index[0], &hint);
         hint.deadline = sw->deadline;
-        if (gm_api_solve(sw->endpoint, sw->base, &opts, &hint, &req, &p) == 0) {
+        if (sw->endpoint == GM_ENDPOINT_SIMULATE) {
+            solved = gm_sweep_simulate(sw, index, &opts, &hint, &req, &res, body, &p);
+        } else if (gm_api_solve(sw->endpoint, sw->base, &opts, &hint, &req, &p) == 0) {
             if (sw->format == GM_FORMAT_CSV || gm_api_render(&req, body, &p) == 0)
                 solved = 1;
             if (req.scene->start == GM_START_HCS)
@@ -953,7 +1095,7 @@ static void gm_sweep_point(gm_sweep *sw, const size_t *index, const double *valu
         }
     }
 
-    gm_sweep_write(sw, index, values, solved, &req, body, &p, piece);
+    gm_sweep_write(sw, index, values, solved, &req, &res, body, &p, piece);
     if (piece->status == GM_BUF_TOO_BIG ||
         (piece->status == GM_BUF_OK &&
          sw->sent + piece->len > GM_SWEEP_MAX_BYTES - GM_SWEEP_TRAILER_RESERVE)) {
@@ -963,12 +1105,13 @@ static void gm_sweep_point(gm_sweep *sw, const size_t *index, const double *valu
         sw->too_large_points++;
         solved = 0;
         gm_too_large_problem(&p);
-        gm_sweep_write(sw, index, values, 0, &req, body, &p, piece);
+        gm_sweep_write(sw, index, values, 0, &req, &res, body, &p, piece);
     }
     if (solved)
         sw->stats.succeeded++;
     else
         sw->stats.failed++;
+    gm_dsmc_result_free(&res);
     gm_request_free(&req);
     gm_problem_free(&p);
 }
@@ -980,17 +1123,26 @@ int gm_sweep_run(gm_sweep *sw, gm_sweep_emit emit, void *ctx)
     gm_buf_init(&piece, GM_SWEEP_MAX_BYTES);
     gm_buf_init(&body, GM_API_MAX_RESPONSE);
     int stop = 0;
+    int sharded = sw->shard_n > 0;
+    size_t end = sharded ? sw->end : sw->stats.points, head_bytes = 0;
 
+    if (sharded) {
+        gm_shard_put_header(&piece, sw->shard_k, sw->shard_n, sw->first, sw->end,
+                            sw->stats.points, sw->format);
+        stop = gm_sweep_send(sw, &piece, emit, ctx);
+    }
+    size_t sent0 = sw->sent;
     if (sw->format == GM_FORMAT_CSV) {
         gm_csv_header(sw, &piece);
     } else {
         gm_put_axes(sw, &piece);
         gm_buf_puts(&piece, sw->format == GM_FORMAT_JSON ? ",\"points\":[" : "}\n");
     }
-    stop = gm_sweep_send(sw, &piece, emit, ctx);
+    head_bytes = piece.len;
+    stop = stop || gm_sweep_send(sw, &piece, emit, ctx);
 
     size_t n_last = sw->axes[sw->n_axes - 1].n;
-    for (size_t q = 0; q < sw->stats.points && !stop; q++) {
+    for (size_t q = 0; q < end && !stop; q++) {
         size_t index[GM_SWEEP_MAX_AXES] = {0, 0};
         double values[GM_SWEEP_MAX_AXES];
         if (sw->n_axes == 2) {
@@ -1003,12 +1155,22 @@ int gm_sweep_run(gm_sweep *sw, gm_sweep_emit emit, void *ctx)
             values[i] = sw->axes[i].values[index[i]];
             cJSON_SetNumberValue(sw->axes[i].target, values[i]);
         }
+        sw->q = q;
+        if (sharded && q < sw->first) {
+            gm_sweep_replay(sw, index);
+            continue;
+        }
         gm_sweep_point(sw, index, values, &piece, &body);
         sw->stats.done++;
         stop = gm_sweep_send(sw, &piece, emit, ctx);
     }
 
-    if (!stop && sw->format != GM_FORMAT_CSV) {
+    if (!stop && sharded) {
+        gm_sweep_meta m;
+        gm_sweep_meta_of(sw, &m);
+        gm_shard_put_trailer(&piece, &m, head_bytes, sw->sent - sent0 - head_bytes);
+        stop = gm_sweep_send(sw, &piece, emit, ctx);
+    } else if (!stop && sw->format != GM_FORMAT_CSV) {
         if (sw->format == GM_FORMAT_JSON) {
             gm_buf_puts(&piece, "],");
         } else {

@@ -32,6 +32,15 @@
  * budget-exceeded problem document without being computed, and the sweep
  * still ends normally (status 200, all points listed).
  *
+ * "endpoint": "simulate" sweeps simulations: each point is the response of
+ * POST /v1/simulate for that request (the base holds "simulation"; axes
+ * may vary /simulation/seed or /simulation/particles too), its theory
+ * continued like the others; each point's simulation is checked against
+ * what is left of the sweep's budget (422 simulation-too-large for that
+ * point) and stopped at its deadline (503).  In CSV, after each species'
+ * msd come the simulated series sim_T_tr, sim_T_tr_err, sim_T_rot,
+ * sim_T_rot_err, sim_msd, sim_msd_err, sim_vacf, sim_vacf_err.
+ *
  * Output, by format:
  *   JSON    {"axes":[{"path","values"}...],"points":[{"index","values",
  *           "response"|"error"}...],"meta":{...}}
@@ -96,6 +105,34 @@ int gm_sweep_run(gm_sweep *sw, gm_sweep_emit emit, void *ctx);
 
 /* Counters of the sweep so far. */
 void gm_sweep_get_stats(const gm_sweep *sw, gm_sweep_stats *stats);
+
+/* Everything the closing "meta" of a sweep says, for merging shards. */
+typedef struct gm_sweep_meta {
+    gm_endpoint endpoint;
+    gm_format format;
+    int continuation;
+    double budget;
+    gm_sweep_stats stats; /* points: the whole grid; the others: the points written */
+    int too_large;
+    size_t too_large_points;
+} gm_sweep_meta;
+
+/* Makes sw compute shard k of n (1 <= k <= n) when it runs: the points
+ * [P (k-1)/n, P k/n) of the P in row-major order (a shard may be empty).
+ * Its output (api/shard.h) is a header line, the part of the sweep's
+ * output that these points make, and a trailer line with its counters;
+ * gm_shard_merge joins the n shards into the bytes of the whole sweep.
+ * With continuation, the points before the shard are solved again (theory
+ * only, not written) so that every point starts from the same guess as in
+ * the whole sweep.  Call before gm_sweep_run.  Returns 0, or -1 when k, n
+ * are out of range. */
+int gm_sweep_set_shard(gm_sweep *sw, size_t k, size_t n);
+
+/* The meta of sw so far, and its JSON ("meta":{...}) as the sweep writes
+ * it. */
+void gm_sweep_meta_of(const gm_sweep *sw, gm_sweep_meta *meta);
+struct gm_buf;
+void gm_sweep_put_meta(struct gm_buf *b, const gm_sweep_meta *meta);
 
 /* Frees the sweep; NULL is a no-op. */
 void gm_sweep_free(gm_sweep *sw);

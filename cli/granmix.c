@@ -1,7 +1,8 @@
 /* granmix: the calculator on the command line.
  *
  *   granmix [--csv] ENDPOINT [FILE]
- *   granmix [--csv | --ndjson] sweep [FILE]
+ *   granmix [--csv | --ndjson] sweep [--shard K/N] [FILE]
+ *   granmix merge SHARD...
  *   granmix [--threads N] simulate [FILE]
  *
  * Reads one request (FILE, or stdin when FILE is absent or "-"), hands it to
@@ -17,7 +18,9 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "api/buf.h"
 #include "api/handle.h"
+#include "api/shard.h"
 #include "api/sweep.h"
 #include "core/dsmc.h"
 
@@ -36,7 +39,8 @@ enum { GM_EXIT_OK = 0, GM_EXIT_PROBLEM = 1, GM_EXIT_USAGE = 2 };
 static void gm_usage(FILE *out)
 {
     fputs("usage: granmix [--csv] ENDPOINT [FILE]\n"
-          "       granmix [--csv | --ndjson] sweep [FILE]\n"
+          "       granmix [--csv | --ndjson] sweep [--shard K/N] [FILE]\n"
+          "       granmix merge SHARD...\n"
           "       granmix [--threads N] simulate [FILE]\n"
           "       granmix --help | --version\n"
           "\n"
@@ -67,6 +71,10 @@ static void gm_usage(FILE *out)
           "                Accept: application/x-ndjson)\n"
           "  --threads N   simulations only: N threads (default: one per processor);\n"
           "                the numbers do not depend on it\n"
+          "  --shard K/N   sweep only: compute shard K of N (the K-th of N equal runs\n"
+          "                of the grid's points) for `granmix merge`\n"
+          "  merge SHARD...  joins the N shard files of one sweep (any order) into\n"
+          "                exactly the output of the whole sweep\n"
           "  --help        this text\n"
           "  --version     the version\n"
           "\n"
@@ -148,7 +156,8 @@ static int gm_emit_stdout(void *ctx, const char *data, size_t length)
 
 /* Runs a sweep, printing its output as it is computed: exactly the body
  * that POST /v1/sweep sends.  Returns the exit status. */
-static int gm_run_sweep(const char *body, size_t length, const gm_api_options *opts)
+static int gm_run_sweep(const char *body, size_t length, const gm_api_options *opts,
+                        size_t shard_k, size_t shard_n)
 {
     gm_api_reply reply;
     gm_sweep *sw = gm_sweep_open(body, length, opts, &reply);
@@ -157,6 +166,8 @@ static int gm_run_sweep(const char *body, size_t length, const gm_api_options *o
         gm_api_reply_free(&reply);
         return status;
     }
+    if (shard_n > 0)
+        gm_sweep_set_shard(sw, shard_k, shard_n);
     int stopped = gm_sweep_run(sw, gm_emit_stdout, NULL);
     gm_sweep_free(sw);
     if (stopped || fflush(stdout) != 0 || ferror(stdout)) {
@@ -164,6 +175,48 @@ static int gm_run_sweep(const char *body, size_t length, const gm_api_options *o
         return GM_EXIT_USAGE;
     }
     return GM_EXIT_OK;
+}
+
+/* granmix merge FILE...: the shards of one sweep, joined. */
+static int gm_merge(int n, char **files)
+{
+    char **data = calloc((size_t)n, sizeof *data);
+    size_t *len = calloc((size_t)n, sizeof *len);
+    int status = GM_EXIT_USAGE;
+    if (data == NULL || len == NULL) {
+        fputs("granmix: out of memory\n", stderr);
+        goto done;
+    }
+    for (int i = 0; i < n; i++) {
+        FILE *in = fopen(files[i], "rb");
+        if (in == NULL) {
+            fprintf(stderr, "granmix: cannot open '%s': %s\n", files[i], strerror(errno));
+            goto done;
+        }
+        int rc = gm_read_all(in, (size_t)1 << 36, &data[i], &len[i]);
+        fclose(in);
+        if (rc != 0) {
+            fprintf(stderr, "granmix: cannot read '%s'\n", files[i]);
+            goto done;
+        }
+    }
+    gm_buf out;
+    gm_buf_init(&out, (size_t)1 << 36);
+    char why[512];
+    if (gm_shard_merge((const char *const *)data, len, (size_t)n, &out, why, sizeof why) != 0) {
+        fprintf(stderr, "granmix: merge: %s\n", why);
+    } else if (fwrite(out.data, 1, out.len, stdout) != out.len || fflush(stdout) != 0) {
+        fprintf(stderr, "granmix: cannot write the output: %s\n", strerror(errno));
+    } else {
+        status = GM_EXIT_OK;
+    }
+    gm_buf_free(&out);
+done:
+    for (int i = 0; data != NULL && i < n; i++)
+        free(data[i]);
+    free(data);
+    free(len);
+    return status;
 }
 
 /* Prints the reply body, which ends with a newline, exactly as the server
@@ -216,6 +269,7 @@ int main(int argc, char **argv)
     memset(&opts, 0, sizeof opts);
     opts.format = GM_FORMAT_JSON;
     int options_done = 0;
+    size_t shard_k = 0, shard_n = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!options_done && strcmp(a, "--") == 0) {
@@ -230,6 +284,16 @@ int main(int argc, char **argv)
             opts.format = GM_FORMAT_CSV;
         } else if (!options_done && strcmp(a, "--ndjson") == 0) {
             opts.format = GM_FORMAT_NDJSON;
+        } else if (!options_done && strcmp(a, "--shard") == 0) {
+            unsigned long k = 0, n = 0;
+            char tail = 0;
+            if (i + 1 >= argc || sscanf(argv[i + 1], "%lu/%lu%c", &k, &n, &tail) != 2 || k < 1 ||
+                n < 1 || k > n || n > 100000)
+                return gm_usage_error("--shard needs K/N with 1 <= K <= N (got '",
+                                      i + 1 < argc ? argv[i + 1] : "", "')");
+            shard_k = k;
+            shard_n = n;
+            i++;
         } else if (!options_done && strcmp(a, "--threads") == 0) {
             char *end = NULL;
             long t = i + 1 < argc ? strtol(argv[i + 1], &end, 10) : 0;
@@ -241,6 +305,9 @@ int main(int argc, char **argv)
             return gm_usage_error("unknown option '", a, "'");
         } else if (endpoint_name == NULL) {
             endpoint_name = a;
+            if (strcmp(a, "merge") == 0)
+                return i + 1 < argc ? gm_merge(argc - i - 1, argv + i + 1)
+                                    : gm_usage_error("merge needs the shard files", "", "");
         } else if (file == NULL) {
             file = a;
         } else {
@@ -256,6 +323,8 @@ int main(int argc, char **argv)
                               "' (temperatures, diffusion, msd, sweep or simulate)");
     if (opts.format == GM_FORMAT_NDJSON && endpoint != GM_ENDPOINT_SWEEP)
         return gm_usage_error("--ndjson is for sweeps only", "", "");
+    if (shard_n > 0 && endpoint != GM_ENDPOINT_SWEEP)
+        return gm_usage_error("--shard is for sweeps only", "", "");
 
     FILE *in = stdin;
     if (file != NULL && strcmp(file, "-") != 0) {
@@ -288,7 +357,9 @@ int main(int argc, char **argv)
         if (last > 0 && isatty(STDERR_FILENO))
             fputc('\n', stderr);
     } else if (endpoint == GM_ENDPOINT_SWEEP) {
-        int status = gm_run_sweep(body, length, &opts);
+        /* simulations in a sweep run as long as they take, as granmix simulate */
+        opts.simulate_seconds = GM_CLI_SIMULATE_SECONDS;
+        int status = gm_run_sweep(body, length, &opts, shard_k, shard_n);
         free(body);
         return status;
     } else {

@@ -163,8 +163,8 @@ static void test_refusals_fields(void **state)
     refused(b, 400, "/endpoint", NULL);
     snprintf(b, sizeof b, "{\"endpoint\":\"sweep\"," BASE ",%s}", axis);
     refused(b, 422, "/endpoint", "\"sweep\"");
-    snprintf(b, sizeof b, "{\"endpoint\":\"simulate\"," BASE ",%s}", axis);
-    refused(b, 422, "/endpoint", NULL);
+    snprintf(b, sizeof b, "{\"endpoint\":\"temperature\"," BASE ",%s}", axis);
+    refused(b, 422, "/endpoint", "\"simulate\"");
     snprintf(b, sizeof b, "{\"endpoint\":\"msd\",\"base\":[1],%s}", axis);
     refused(b, 400, "/base", "object");
     snprintf(b, sizeof b, "{\"endpoint\":\"msd\",%s}", axis);
