@@ -165,9 +165,19 @@ DEB_BENCH := gnuplot-nox python3-numpy python3-scipy
 $(BUILD)/bench/bench: bench/bench.c $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $< $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
-bench: all $(BUILD)/bench/bench
+bench: all $(BUILD)/bench/bench $(BUILD)/bench/dsmc_bench
 	@$(MAKE) --no-print-directory deps DEB_ALL="$(DEB_BENCH)"
 	bash bench/run.sh $(BUILD)/bench/bench $(BINDIR)
+	@$(MAKE) --no-print-directory deps-mpi mpi
+	bash bench/dsmc.sh $(BUILD)/bench/dsmc_bench $(BINDIR)
+# make bench-dsmc: only the simulation's speed and scaling (bench/DSMC.md)
+.PHONY: bench-dsmc
+bench-dsmc: all $(BUILD)/bench/dsmc_bench
+	@$(MAKE) --no-print-directory deps-mpi mpi
+	bash bench/dsmc.sh $(BUILD)/bench/dsmc_bench $(BINDIR)
+$(BUILD)/bench/dsmc_bench: bench/dsmc_bench.c $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $< $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
 # ---- end of benchmarks ----------------------------------------------------------
 
 # ---- simulation (core/dsmc.c, issue 6) -----------------------------------------

@@ -100,6 +100,20 @@ void gm_dsmc_sample_contact(gm_rng *rng, const double u[3], double e[3]);
 
 typedef struct gm_dsmc_replica gm_dsmc_replica;
 
+/* How candidate pairs are drawn (both exact; the numbers differ, the
+ * statistics do not):
+ *   SPECIES  (default) pairs uniform within a species pair, accepted with
+ *            |v_a - v_b| / (vmax_k + vmax_i): 15-25 % of candidates collide;
+ *   BINNED   pairs in proportion to U_a + U_b, U the upper edge of the
+ *            particle's speed bin (half octaves), accepted with
+ *            |v_a - v_b| / (U_a + U_b): 60-70 % collide.  3-4 times fewer
+ *            candidates, but each costs more (the bins are kept up to date
+ *            after every collision, and a weighted draw reads one more
+ *            array), and on the machines measured (bench/DSMC.md) it is
+ *            10-40 % slower per collision; kept for machines with slower
+ *            memory and as the check that two schemes agree. */
+typedef enum { GM_DSMC_MAJORANT_SPECIES = 0, GM_DSMC_MAJORANT_BINNED = 1 } gm_dsmc_majorant;
+
 /* How many of `particles` simulated particles each species gets (counts,
  * length mix->n): hosts in proportion to density (largest remainders),
  * each tracer species particles / n.  GM_EINVAL (species named) when a host
@@ -110,6 +124,9 @@ int gm_dsmc_layout(const gm_mixture *mix, size_t particles, size_t *counts, gm_e
  * outlive the replica) with counts[k] particles of species k (as from
  * gm_dsmc_layout).  NULL when memory runs out or a count is invalid. */
 gm_dsmc_replica *gm_dsmc_replica_alloc(const gm_mixture *mix, const size_t *counts);
+/* The same with the majorant chosen (gm_dsmc_replica_alloc: SPECIES). */
+gm_dsmc_replica *gm_dsmc_replica_alloc_with(const gm_mixture *mix, const size_t *counts,
+                                            gm_dsmc_majorant majorant);
 void gm_dsmc_replica_free(gm_dsmc_replica *rep);
 
 /* INITIALIZE: time 0, R = 0, velocities from Maxwellians at T_tr0[k] and
@@ -169,6 +186,7 @@ typedef struct gm_dsmc_params {
     gm_dsmc_progress_fn progress; /* NULL: none */
     void *progress_ctx;
     double progress_interval; /* seconds; <= 0: 1 */
+    gm_dsmc_majorant majorant; /* 0: SPECIES */
 } gm_dsmc_params;
 
 /* Results, row-major [k * n_times + j] in the caller's time order.  err

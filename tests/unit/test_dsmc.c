@@ -95,6 +95,15 @@ static void draw_collision(gm_rng *r, double v1[3], double w1[3], double v2[3], 
  * particle's angular momentum about the contact point, for many random
  * collisions of many kinds of pair (mass and size ratios, q = 0, smooth,
  * perfectly rough, inelastic). */
+/* The majorant the replica tests run with: each runs once with the
+ * default and once with the binned one (the *_binned tests). */
+static gm_dsmc_majorant test_majorant = GM_DSMC_MAJORANT_SPECIES;
+
+static gm_dsmc_replica *replica_alloc(const gm_mixture *mix, const size_t *counts)
+{
+    return gm_dsmc_replica_alloc_with(mix, counts, test_majorant);
+}
+
 static void test_collision_invariants(void **state)
 {
     (void)state;
@@ -374,7 +383,7 @@ static void test_replica_conservation(void **state)
         assert_int_equal(gm_dsmc_layout(mix, 3000, counts, NULL), GM_OK);
         assert_int_equal(counts[0], 2000);
         assert_int_equal(counts[1], 1000);
-        gm_dsmc_replica *rep = gm_dsmc_replica_alloc(mix, counts);
+        gm_dsmc_replica *rep = replica_alloc(mix, counts);
         assert_non_null(rep);
         double T_tr[2] = {1.0, 2.0}, T_rot[2] = {0.5, 3.0};
         assert_int_equal(gm_dsmc_replica_init(rep, T_tr, T_rot, 5, 0, NULL), GM_OK);
@@ -415,7 +424,7 @@ static void test_collision_frequency(void **state)
     gm_mixture *mix = binary(4.0, 1.6, 0.4, 0.2, 1.0, 1.0);
     size_t counts[2];
     gm_dsmc_layout(mix, 6000, counts, NULL);
-    gm_dsmc_replica *rep = gm_dsmc_replica_alloc(mix, counts);
+    gm_dsmc_replica *rep = replica_alloc(mix, counts);
     double T[2] = {1.0, 1.0};
     gm_dsmc_replica_init(rep, T, T, 6, 0, NULL);
     double t = 300;
@@ -445,7 +454,7 @@ static void test_haff_law(void **state)
     double T0[1] = {1.0}, xi_tr[1], xi_rot[1];
     gm_cooling_rates(mix, T0, T0, xi_tr, xi_rot, NULL, NULL);
     double tau0 = 2.0 / xi_tr[0];
-    gm_dsmc_replica *rep = gm_dsmc_replica_alloc(mix, counts);
+    gm_dsmc_replica *rep = replica_alloc(mix, counts);
     /* least squares of 1/sqrt(T) against t over 0..5 tau0, 4 replicas */
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     int m = 0;
@@ -478,7 +487,7 @@ static void test_hcs_theta(void **state)
     gm_mixture *mix = fixture_one(eps, beta, q);
     size_t counts[1] = {3000};
     double T_tr[1] = {1.0}, T_rot[1] = {0.25};
-    gm_dsmc_replica *rep = gm_dsmc_replica_alloc(mix, counts);
+    gm_dsmc_replica *rep = replica_alloc(mix, counts);
     gm_dsmc_replica_init(rep, T_tr, T_rot, 31, 0, NULL);
     double sum = 0;
     int m = 0;
@@ -516,7 +525,7 @@ static void test_tracer(void **state)
     assert_int_equal(gm_dsmc_layout(mix, 1000, counts, NULL), GM_OK);
     assert_int_equal(counts[1], 500);
     assert_int_equal(counts[0], 500);
-    gm_dsmc_replica *rep = gm_dsmc_replica_alloc(mix, counts);
+    gm_dsmc_replica *rep = replica_alloc(mix, counts);
     double T_tr[2] = {1.0, 5.0}, T_rot[2] = {1.0, 5.0};
     gm_dsmc_replica_init(rep, T_tr, T_rot, 41, 0, NULL);
     double P[3], E0, E;
@@ -681,6 +690,41 @@ static void test_errors(void **state)
     gm_mixture_free(mix);
 }
 
+static void test_replica_conservation_binned(void **state)
+{
+    test_majorant = GM_DSMC_MAJORANT_BINNED;
+    test_replica_conservation(state);
+    test_majorant = GM_DSMC_MAJORANT_SPECIES;
+}
+
+static void test_collision_frequency_binned(void **state)
+{
+    test_majorant = GM_DSMC_MAJORANT_BINNED;
+    test_collision_frequency(state);
+    test_majorant = GM_DSMC_MAJORANT_SPECIES;
+}
+
+static void test_haff_law_binned(void **state)
+{
+    test_majorant = GM_DSMC_MAJORANT_BINNED;
+    test_haff_law(state);
+    test_majorant = GM_DSMC_MAJORANT_SPECIES;
+}
+
+static void test_hcs_theta_binned(void **state)
+{
+    test_majorant = GM_DSMC_MAJORANT_BINNED;
+    test_hcs_theta(state);
+    test_majorant = GM_DSMC_MAJORANT_SPECIES;
+}
+
+static void test_tracer_binned(void **state)
+{
+    test_majorant = GM_DSMC_MAJORANT_BINNED;
+    test_tracer(state);
+    test_majorant = GM_DSMC_MAJORANT_SPECIES;
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -698,6 +742,11 @@ int main(void)
         cmocka_unit_test(test_layout),
         cmocka_unit_test(test_reproducible),
         cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_replica_conservation_binned),
+        cmocka_unit_test(test_collision_frequency_binned),
+        cmocka_unit_test(test_haff_law_binned),
+        cmocka_unit_test(test_hcs_theta_binned),
+        cmocka_unit_test(test_tracer_binned),
     };
     return cmocka_run_group_tests_name("dsmc", tests, NULL, NULL);
 }
