@@ -34,6 +34,12 @@
  * follow a cooling gas on their own; the layout only recentres them). */
 #define GM_DSMC_RELAYOUT 8
 
+/* Candidates drawn ahead of their use, so that their velocities arrive
+ * from memory in the meantime.  Measured (bench/dsmc_bench, 6e4 and 1e6
+ * particles): 1 ahead gains 5 %; 4 or 8 ahead lose it again to the
+ * bookkeeping. */
+#define GM_DSMC_AHEAD 1
+
 /* ---- the collision rule ------------------------------------------------ */
 
 void gm_dsmc_pair_init(const gm_mixture *mix, size_t k, size_t i, gm_dsmc_pair *pair)
@@ -179,6 +185,13 @@ struct gm_dsmc_replica {
      * is reached when P <= thr = exp(-rate (target - t0)). */
     double t0, P, thr, target, inv_rate;
     int armed, capped;
+
+    /* The species majorant's next candidates, drawn GM_DSMC_AHEAD ahead
+     * (draw_next), used in turn from slot `ahead`. */
+    int has_next;
+    unsigned ahead;
+    size_t next_c[GM_DSMC_AHEAD], next_a[GM_DSMC_AHEAD], next_b[GM_DSMC_AHEAD];
+    double next_u[GM_DSMC_AHEAD];
 
     /* The binned majorant (gm_dsmc_majorant): per particle a bound U_a >=
      * |v_a|, the upper edge of its speed bin; particles of species k sit in
@@ -641,6 +654,7 @@ int gm_dsmc_replica_init(gm_dsmc_replica *rep, const double *T_tr0, const double
     rep->P = 1;
     rep->target = -1;
     rep->armed = 0;
+    rep->has_next = 0;
     rep->collisions = rep->candidates = rep->since_rescan = 0;
     rescan(rep);
     return GM_OK;
@@ -721,6 +735,32 @@ static inline void raise_vmax(gm_dsmc_replica *rep, size_t k, size_t a)
     }
 }
 
+/* Draws a pair of class c uniformly into slot q. */
+static inline void draw_pair(gm_dsmc_replica *rep, gm_rng *rng, size_t c, unsigned q)
+{
+    const gm_dsmc_class *cl = &rep->cls[c];
+    size_t ia = (size_t)gm_rng_below(rng, cl->n_a), ib;
+    if (cl->self) {
+        ib = (size_t)gm_rng_below(rng, cl->n_a - 1);
+        ib += ib >= ia;
+    } else {
+        ib = (size_t)gm_rng_below(rng, cl->n_b);
+    }
+    rep->next_c[q] = c;
+    rep->next_a[q] = cl->base_a + ia;
+    rep->next_b[q] = cl->base_b + ib;
+}
+
+/* The next candidate's uniform (of its class) and a pair of the class it
+ * falls in now; their velocities are requested from memory. */
+static inline void draw_next(gm_dsmc_replica *rep, gm_rng *rng, unsigned q)
+{
+    rep->next_u[q] = gm_rng_uniform(rng);
+    draw_pair(rep, rng, rep->n_cls == 1 ? 0 : pick_class(rep, rep->next_u[q] * rep->rate), q);
+    __builtin_prefetch(rep->v[rep->next_a[q]].c);
+    __builtin_prefetch(rep->v[rep->next_b[q]].c);
+}
+
 /* The species majorant: pairs uniform within a class, bound vmax_k + vmax_i. */
 static int advance_species(gm_dsmc_replica *rep, double t, uint64_t max_candidates)
 {
@@ -748,16 +788,24 @@ static int advance_species(gm_dsmc_replica *rep, double t, uint64_t max_candidat
         rep->candidates++;
         rep->since_rescan++;
 
-        const gm_dsmc_class *cl =
-            &rep->cls[rep->n_cls == 1 ? 0 : pick_class(rep, gm_rng_uniform(rng) * rep->rate)];
-        size_t ia = (size_t)gm_rng_below(rng, cl->n_a), ib;
-        if (cl->self) {
-            ib = (size_t)gm_rng_below(rng, cl->n_a - 1);
-            ib += ib >= ia;
-        } else {
-            ib = (size_t)gm_rng_below(rng, cl->n_b);
+        /* This candidate's pair was drawn one step ahead (so that its
+         * velocities could be fetched from memory meanwhile); its class is
+         * decided now, from its uniform and the current table, and its
+         * particles are drawn again in the rare case the class changed. */
+        if (!rep->has_next) {
+            for (unsigned q = 0; q < GM_DSMC_AHEAD; q++)
+                draw_next(rep, rng, q);
+            rep->ahead = 0;
+            rep->has_next = 1;
         }
-        size_t a = cl->base_a + ia, b = cl->base_b + ib;
+        unsigned q = rep->ahead;
+        rep->ahead = (q + 1) % GM_DSMC_AHEAD;
+        size_t c = rep->n_cls == 1 ? 0 : pick_class(rep, rep->next_u[q] * rep->rate);
+        if (c != rep->next_c[q])
+            draw_pair(rep, rng, c, q);
+        const gm_dsmc_class *cl = &rep->cls[c];
+        size_t a = rep->next_a[q], b = rep->next_b[q];
+        draw_next(rep, rng, q);
         const double *va = rep->v[a].c, *vb = rep->v[b].c;
         double u[3] = {va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]};
         double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
