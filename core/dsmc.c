@@ -578,7 +578,8 @@ static void rebuild(gm_dsmc_replica *rep)
         else if (cl->self) /* sum over pairs of U_a + U_b */
             sum += cl->per_pair * (double)(cl->n_a - 1) * rep->S[cl->k];
         else
-            sum += cl->per_pair * ((double)cl->n_b * rep->S[cl->k] + (double)cl->n_a * rep->S[cl->i]);
+            sum +=
+                cl->per_pair * ((double)cl->n_b * rep->S[cl->k] + (double)cl->n_a * rep->S[cl->i]);
         rep->cum[c] = sum;
     }
     rep->rate = sum;
@@ -1215,8 +1216,7 @@ static size_t online_processors(void)
 }
 
 /* Waits for every worker, calling the progress callback in between. */
-static void wait_workers(gm_run *run, size_t threads, double started, double estimate,
-                         size_t count)
+static void wait_workers(gm_run *run, size_t threads, double started, double estimate, size_t count)
 {
     const gm_dsmc_params *p = run->p;
     double interval = p->progress_interval > 0 ? p->progress_interval : 1.0;

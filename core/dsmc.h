@@ -185,7 +185,7 @@ typedef struct gm_dsmc_params {
     double deadline;              /* gm_clock_seconds() past which GM_EBUDGET; 0: none */
     gm_dsmc_progress_fn progress; /* NULL: none */
     void *progress_ctx;
-    double progress_interval; /* seconds; <= 0: 1 */
+    double progress_interval;  /* seconds; <= 0: 1 */
     gm_dsmc_majorant majorant; /* 0: SPECIES */
 } gm_dsmc_params;
 
