@@ -107,12 +107,16 @@ lines += ["## Strong scaling", "",
           "ranks x threads (bin/granmix-mpi under mpirun; rank 0's output is checked to be the "
           "bytes of `granmix simulate`).  Efficiency = T(1x1) / (P T(P)), P = ranks x threads. "
           "This machine has 2 cores, so P = 2 is the most it can show; 2 x 2 would share them.",
-          "", "| ranks x threads | wall s | speed-up | efficiency |", "|---|---|---|---|"]
+          "CPU s (all processes) shows that the work itself does not grow with P; when the "
+          "load average is above the core count, P workers cannot all run and the wall-time "
+          "efficiency says more about the neighbours than about the program.",
+          "", "| ranks x threads | wall s | CPU s | speed-up | efficiency | load |",
+          "|---|---|---|---|---|---|"]
 one = subprocess.run([os.path.join(BIN, "granmix"), "simulate", req], capture_output=True,
                      text=True, check=True).stdout
 t11 = None
 for ranks, threads in configs:
-    walls = []
+    walls, cpus = [], []
     for _ in range(REPEAT):
         out, wall, cpu = run(MPIRUN + ["-n", str(ranks), mpi, "--threads", str(threads),
                                        "simulate", req])
@@ -120,11 +124,13 @@ for ranks, threads in configs:
             raise SystemExit("granmix-mpi %dx%d: not the bytes of granmix simulate"
                              % (ranks, threads))
         walls.append(wall)
+        cpus.append(cpu)
     w = statistics.median(walls)
     t11 = w if t11 is None else t11
     p = ranks * threads
-    lines.append("| %d x %d | %.2f | %.2f | %.0f %% |" % (ranks, threads, w, t11 / w,
-                                                       100.0 * t11 / (p * w)))
+    lines.append("| %d x %d | %.2f | %.2f | %.2f | %.0f %% | %s |"
+                 % (ranks, threads, w, statistics.median(cpus), t11 / w, 100.0 * t11 / (p * w),
+                    load().split()[0]))
 print("timed scaling", file=sys.stderr)
 lines += ["", "- load after: %s" % load(), "",
           "Noise: the machine is shared; CPU seconds grow when another process competes for "

@@ -23,6 +23,12 @@ finish() {
     exit
 }
 
+# Built with SAN=1, granmix-mpi would report Open MPI's own allocations at
+# exit (its plugins are unloaded, so they cannot be suppressed by name):
+# leak checking stays with the suites that run the same api/ and core/ code
+# without MPI (SAN and valgrind); every other sanitizer check stays on.
+export ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0
+
 mpi() { # RANKS ARGS...: granmix-mpi under mpirun, as root if need be
     local n=$1
     shift

@@ -56,6 +56,12 @@ if [ ! -x "$bin/granmix-mpi" ] || [ "$(id -u)" != 0 ]; then
     finish
 fi
 
+# Built with SAN=1, granmix-mpi would report Open MPI's own allocations at
+# exit (its plugins are unloaded, so they cannot be suppressed by name):
+# leak checking stays with the suites that run the same api/ and core/ code
+# without MPI (SAN and valgrind); every other sanitizer check stays on.
+export ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0
+
 # ---- the cluster ----------------------------------------------------------
 mkdir -p "$d/munge" "$d/log" "$d/ctld" "$d/spool" "$d/out" "$d/run"
 chmod 700 "$d/munge"
