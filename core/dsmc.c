@@ -64,8 +64,10 @@ static inline void cross(const double a[3], const double b[3], double out[3])
     out[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-void gm_dsmc_collide(const gm_dsmc_pair *pair, const double e[3], double v1[3], double w1[3],
-                     double v2[3], double w2[3], int update2)
+/* The rule itself, inlined into the event loop (gm_dsmc_collide is its
+ * exported face). */
+static inline void collide(const gm_dsmc_pair *pair, const double e[3], double v1[3], double w1[3],
+                           double v2[3], double w2[3], int update2)
 {
     double g[3] = {v1[0] - v2[0], v1[1] - v2[1], v1[2] - v2[2]};
     if (pair->rough) {
@@ -100,7 +102,15 @@ void gm_dsmc_collide(const gm_dsmc_pair *pair, const double e[3], double v1[3], 
     }
 }
 
-void gm_dsmc_sample_contact(gm_rng *rng, const double u[3], double e[3])
+void gm_dsmc_collide(const gm_dsmc_pair *pair, const double e[3], double v1[3], double w1[3],
+                     double v2[3], double w2[3], int update2)
+{
+    collide(pair, e, v1, w1, v2, w2, update2);
+}
+
+/* Inlined into the event loop, so that the generator's state stays in
+ * registers (gm_dsmc_sample_contact is its exported face). */
+static inline void sample_contact(gm_rng *rng, const double u[3], double e[3])
 {
     double inv = 1.0 / sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
     double z[3] = {u[0] * inv, u[1] * inv, u[2] * inv};
@@ -127,6 +137,11 @@ void gm_dsmc_sample_contact(gm_rng *rng, const double u[3], double e[3])
     double cp = (px * px - py * py) * ir2, sp = 2.0 * px * py * ir2;
     for (int c = 0; c < 3; c++)
         e[c] = mu * z[c] + st * (cp * b1[c] + sp * b2[c]);
+}
+
+void gm_dsmc_sample_contact(gm_rng *rng, const double u[3], double e[3])
+{
+    sample_contact(rng, u, e);
 }
 
 /* ---- one replica ------------------------------------------------------- */
@@ -173,7 +188,8 @@ struct gm_dsmc_replica {
     gm_vec3 *v0;     /* velocity at time 0 */
     gm_dsmc_class *cls;
     size_t n_cls;
-    double *cum; /* cumulative majorant rates of the classes */
+    double *cum;  /* cumulative majorant rates of the classes */
+    double *vsum; /* per class: vmax_k + vmax_i (the species majorant's bound) */
     double rate; /* total majorant rate */
     int dirty;   /* cum out of date */
     double time;
@@ -304,7 +320,7 @@ gm_dsmc_replica *gm_dsmc_replica_alloc_with(const gm_mixture *mix, const size_t 
     rep->base = calloc(1, words + 2 * sizeof(double));
     size_t max_cls = n * (n + 1) / 2 + n * n;
     rep->cls = calloc(max_cls, sizeof *rep->cls);
-    rep->cum = calloc(max_cls, sizeof *rep->cum);
+    rep->cum = calloc(2 * max_cls, sizeof *rep->cum);
     rep->v = calloc(total, sizeof *rep->v);
     rep->st = aligned_alloc(64, total * sizeof *rep->st);
     rep->v0 = calloc(total, sizeof *rep->v0);
@@ -313,6 +329,7 @@ gm_dsmc_replica *gm_dsmc_replica_alloc_with(const gm_mixture *mix, const size_t 
         gm_dsmc_replica_free(rep);
         return NULL;
     }
+    rep->vsum = rep->cum + max_cls;
     rep->count = rep->base + n;
     double *dbl = (double *)(void *)(rep->count + n);
     rep->inertia = dbl;
@@ -573,8 +590,9 @@ static void rebuild(gm_dsmc_replica *rep)
     }
     for (size_t c = 0; c < rep->n_cls; c++) {
         const gm_dsmc_class *cl = &rep->cls[c];
+        rep->vsum[c] = rep->vmax[cl->k] + rep->vmax[cl->i];
         if (!rep->binned)
-            sum += cl->weight * (rep->vmax[cl->k] + rep->vmax[cl->i]);
+            sum += cl->weight * rep->vsum[c];
         else if (cl->self) /* sum over pairs of U_a + U_b */
             sum += cl->per_pair * (double)(cl->n_a - 1) * rep->S[cl->k];
         else
@@ -736,43 +754,193 @@ static inline void raise_vmax(gm_dsmc_replica *rep, size_t k, size_t a)
     }
 }
 
-/* Draws a pair of class c uniformly into slot q. */
-static inline void draw_pair(gm_dsmc_replica *rep, gm_rng *rng, size_t c, unsigned q)
+/* A uniform integer in [0, n) from the 32 random bits x, without bias
+ * (Lemire's multiply-and-reject; the rare rejected x are replaced by
+ * fresh bits of rng).  n < 2^32 (particle counts are far below). */
+static inline uint32_t below32(gm_rng *rng, uint32_t x, uint32_t n)
 {
-    const gm_dsmc_class *cl = &rep->cls[c];
-    size_t ia = (size_t)gm_rng_below(rng, cl->n_a), ib;
-    if (cl->self) {
-        ib = (size_t)gm_rng_below(rng, cl->n_a - 1);
-        ib += ib >= ia;
-    } else {
-        ib = (size_t)gm_rng_below(rng, cl->n_b);
+    uint64_t m = (uint64_t)x * n;
+    uint32_t low = (uint32_t)m;
+    if (low < n) {
+        uint32_t threshold = (0u - n) % n;
+        while (low < threshold) {
+            m = (uint64_t)(uint32_t)(gm_rng_next(rng) >> 32) * n;
+            low = (uint32_t)m;
+        }
     }
-    rep->next_c[q] = c;
-    rep->next_a[q] = cl->base_a + ia;
-    rep->next_b[q] = cl->base_b + ib;
+    return (uint32_t)(m >> 32);
 }
 
-/* The next candidate's uniform (of its class) and a pair of the class it
- * falls in now; their data are requested from memory. */
-static inline void draw_next(gm_dsmc_replica *rep, gm_rng *rng, unsigned q)
+/* The class whose share of the cumulative table holds x: a branch-free
+ * count for the few classes of most mixtures, else the bisection. */
+static inline size_t class_of(const double *cum, size_t n_cls, double x)
 {
-    rep->next_u[q] = gm_rng_uniform(rng);
-    draw_pair(rep, rng, rep->n_cls == 1 ? 0 : pick_class(rep, rep->next_u[q] * rep->rate), q);
-    __builtin_prefetch(rep->v[rep->next_a[q]].c);
-    __builtin_prefetch(rep->v[rep->next_b[q]].c);
-    /* the spins and displacements too: only an accepted pair reads them,
-     * but a miss there costs more than the bandwidth (measured: 6 % at
-     * 6e4 particles, 15 % at 1e6) */
-    __builtin_prefetch(&rep->st[rep->next_a[q]]);
-    __builtin_prefetch(&rep->st[rep->next_b[q]]);
+    if (n_cls > 8) {
+        size_t lo = 0, hi = n_cls - 1;
+        while (lo < hi) {
+            size_t mid = lo + (hi - lo) / 2;
+            if (cum[mid] > x)
+                hi = mid;
+            else
+                lo = mid + 1;
+        }
+        return lo;
+    }
+    size_t c = 0;
+    for (size_t j = 0; j + 1 < n_cls; j++)
+        c += x >= cum[j];
+    return c;
+}
+
+/* A pair of class cl drawn uniformly: both particles from the two halves of
+ * one 64-bit draw. */
+static inline void draw_pair(gm_rng *rng, const gm_dsmc_class *cl, size_t *a, size_t *b)
+{
+    uint64_t x = gm_rng_next(rng);
+    uint32_t ia = below32(rng, (uint32_t)x, (uint32_t)cl->n_a), ib;
+    if (cl->self) {
+        ib = below32(rng, (uint32_t)(x >> 32), (uint32_t)cl->n_a - 1);
+        ib += ib >= ia;
+    } else {
+        ib = below32(rng, (uint32_t)(x >> 32), (uint32_t)cl->n_b);
+    }
+    *a = cl->base_a + ia;
+    *b = cl->base_b + ib;
+}
+
+/* The species majorant's inner loop: candidates at a fixed majorant table,
+ * with the generator, the clock and the next candidate in registers.  Each
+ * candidate's pair is drawn one candidate ahead of its use, so that its
+ * velocities (and state, used when it collides) arrive from memory
+ * meanwhile; its class comes from its own uniform, re-decided against the
+ * current table on entry (the table may have changed since: the pair is
+ * then drawn again if the class did), which keeps the draw exact.  Leaves
+ * when t is reached (returns 0), the bounds changed (a collision raised a
+ * vmax), a rescan is due, or the budget is spent (returns 1); *used counts
+ * the loop's turns. */
+static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64_t *used)
+{
+    gm_rng rng = rep->rng;
+    const gm_dsmc_class *cls = rep->cls;
+    const size_t n_cls = rep->n_cls;
+    const double *cum = rep->cum, *vsum = rep->vsum;
+    const double rate = rep->rate, inv_rate = rep->inv_rate;
+    gm_vec3 *v = rep->v;
+    gm_state *st = rep->st;
+    double P = rep->P, thr = rep->thr, t0 = rep->t0;
+    int capped = rep->capped, armed = 1;
+
+    /* the pending candidate */
+    double nu;
+    size_t nc, na, nb;
+    if (rep->has_next) {
+        nu = rep->next_u[0];
+        nc = class_of(cum, n_cls, nu * rate);
+        na = rep->next_a[0];
+        nb = rep->next_b[0];
+        if (nc != rep->next_c[0])
+            draw_pair(&rng, &cls[nc], &na, &nb);
+    } else {
+        nu = gm_rng_uniform(&rng);
+        nc = class_of(cum, n_cls, nu * rate);
+        draw_pair(&rng, &cls[nc], &na, &nb);
+    }
+
+    uint64_t room = rep->rescan_every - rep->since_rescan;
+    uint64_t turns = 0, cand = 0;
+    int status = 1;
+    if (budget > room)
+        budget = room;
+    while (turns < budget) {
+        turns++;
+        P *= gm_rng_uniform_pos(&rng);
+        if (P <= thr) {
+            double at = t0 - log(P) * inv_rate;
+            P = 1;
+            if (!capped || at >= t) {
+                /* memoryless: the wait that overshoots t is dropped */
+                t0 = t;
+                status = 0;
+                armed = 0;
+                break;
+            }
+            t0 = at; /* folded: -log P stays below the cap */
+            double x = rate * (t - t0);
+            capped = !(x <= GM_DSMC_CLOCK_CAP);
+            thr = exp(-(capped ? GM_DSMC_CLOCK_CAP : x));
+        }
+        cand++;
+        const gm_dsmc_class *cl = &cls[nc];
+        size_t a = na, b = nb;
+        double bound = vsum[nc];
+        /* the next candidate, requested from memory now */
+        nu = gm_rng_uniform(&rng);
+        nc = n_cls == 1 ? 0 : class_of(cum, n_cls, nu * rate);
+        draw_pair(&rng, &cls[nc], &na, &nb);
+        __builtin_prefetch(v[na].c);
+        __builtin_prefetch(v[nb].c);
+        __builtin_prefetch(&st[na]);
+        __builtin_prefetch(&st[nb]);
+
+        const double *va = v[a].c, *vb = v[b].c;
+        double u[3] = {va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]};
+        double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+        bound *= gm_rng_uniform(&rng);
+        if (!(bound * bound < u2))
+            continue; /* rejected: a pseudo-event of the majorant */
+
+        rep->collisions++;
+        double now = t0 - log(P) * inv_rate;
+        gm_state *sa = &st[a], *sb = &st[b];
+        double dt = now - sa->t;
+        for (int c = 0; c < 3; c++)
+            sa->R[c] += v[a].c[c] * dt;
+        sa->t = now;
+        double e[3];
+        sample_contact(&rng, u, e);
+        if (cl->one_sided) {
+            collide(&cl->pair, e, v[a].c, sa->w, v[b].c, sb->w, 0);
+        } else {
+            dt = now - sb->t;
+            for (int c = 0; c < 3; c++)
+                sb->R[c] += v[b].c[c] * dt;
+            sb->t = now;
+            collide(&cl->pair, e, v[a].c, sa->w, v[b].c, sb->w, 1);
+            raise_vmax(rep, cl->i, b);
+        }
+        raise_vmax(rep, cl->k, a);
+        if (rep->dirty) {
+            /* the clock folds at this collision's time */
+            t0 = now;
+            P = 1;
+            armed = 0;
+            break;
+        }
+    }
+    rep->rng = rng;
+    rep->time = P < 1 ? t0 - log(P) * inv_rate : t0;
+    rep->t0 = t0;
+    rep->P = P;
+    rep->thr = thr;
+    rep->capped = capped;
+    rep->armed = armed;
+    rep->has_next = 1;
+    rep->next_u[0] = nu;
+    rep->next_c[0] = nc;
+    rep->next_a[0] = na;
+    rep->next_b[0] = nb;
+    rep->candidates += cand;
+    rep->since_rescan += cand;
+    *used += turns;
+    return status;
 }
 
 /* The species majorant: pairs uniform within a class, bound vmax_k + vmax_i. */
 static int advance_species(gm_dsmc_replica *rep, double t, uint64_t max_candidates)
 {
-    gm_rng *rng = &rep->rng;
-    for (uint64_t done = 0; done < max_candidates; done++) {
-        /* bounds change only here, before a candidate is drawn, so that its
+    uint64_t done = 0;
+    while (done < max_candidates) {
+        /* bounds change only here, between bursts, so that a candidate's
          * class and its acceptance use the same majorant */
         if (rep->since_rescan >= rep->rescan_every) {
             clock_fold(rep);
@@ -789,49 +957,14 @@ static int advance_species(gm_dsmc_replica *rep, double t, uint64_t max_candidat
             rep->P = 1;
             return 0;
         }
-        if (clock_tick(rep, rng, t))
+        if (!rep->armed) {
+            double x = rep->rate * (t - rep->t0);
+            rep->capped = !(x <= GM_DSMC_CLOCK_CAP);
+            rep->thr = exp(-(rep->capped ? GM_DSMC_CLOCK_CAP : x));
+            rep->armed = 1;
+        }
+        if (species_burst(rep, t, max_candidates - done, &done) == 0)
             return 0;
-        rep->candidates++;
-        rep->since_rescan++;
-
-        /* This candidate's pair was drawn one step ahead (so that its
-         * velocities could be fetched from memory meanwhile); its class is
-         * decided now, from its uniform and the current table, and its
-         * particles are drawn again in the rare case the class changed. */
-        if (!rep->has_next) {
-            for (unsigned q = 0; q < GM_DSMC_AHEAD; q++)
-                draw_next(rep, rng, q);
-            rep->ahead = 0;
-            rep->has_next = 1;
-        }
-        unsigned q = rep->ahead;
-        rep->ahead = (q + 1) % GM_DSMC_AHEAD;
-        size_t c = rep->n_cls == 1 ? 0 : pick_class(rep, rep->next_u[q] * rep->rate);
-        if (c != rep->next_c[q])
-            draw_pair(rep, rng, c, q);
-        const gm_dsmc_class *cl = &rep->cls[c];
-        size_t a = rep->next_a[q], b = rep->next_b[q];
-        draw_next(rep, rng, q);
-        const double *va = rep->v[a].c, *vb = rep->v[b].c;
-        double u[3] = {va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]};
-        double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-        double bound = (rep->vmax[cl->k] + rep->vmax[cl->i]) * gm_rng_uniform(rng);
-        if (!(bound * bound < u2))
-            continue; /* rejected: a pseudo-event of the majorant */
-
-        rep->collisions++;
-        clock_now(rep);
-        catch_up(rep, a, rep->time);
-        double e[3];
-        gm_dsmc_sample_contact(rng, u, e);
-        if (cl->one_sided) {
-            gm_dsmc_collide(&cl->pair, e, rep->v[a].c, rep->st[a].w, rep->v[b].c, rep->st[b].w, 0);
-        } else {
-            catch_up(rep, b, rep->time);
-            gm_dsmc_collide(&cl->pair, e, rep->v[a].c, rep->st[a].w, rep->v[b].c, rep->st[b].w, 1);
-            raise_vmax(rep, cl->i, b);
-        }
-        raise_vmax(rep, cl->k, a);
     }
     return 1;
 }

@@ -445,7 +445,11 @@ static void test_collision_frequency(void **state)
 /* Haff's law for one species in its HCS: 1/sqrt(T(t)) is linear in t with
  * slope 1/(tau0 sqrt(T0)).  Smooth particles at eps = 0.8: the Maxwellian
  * cooling rate is then within a fraction of a percent of the true one
- * (Sonine coefficient a2 ~ 0.01), so 2 % is a test of the simulation. */
+ * (Sonine coefficient a2 ~ 0.01), so 2 % is a test of the simulation.
+ * 64 replicas: the intercept of one replica scatters by about 2 % (the
+ * fluctuations of T(t) of 4000 particles are correlated in time), so that
+ * with 4 replicas the 1 % on it was one standard deviation and passed or
+ * failed with the random stream; with 64 it is 3.5 of them. */
 static void test_haff_law(void **state)
 {
     (void)state;
@@ -455,10 +459,10 @@ static void test_haff_law(void **state)
     gm_cooling_rates(mix, T0, T0, xi_tr, xi_rot, NULL, NULL);
     double tau0 = 2.0 / xi_tr[0];
     gm_dsmc_replica *rep = replica_alloc(mix, counts);
-    /* least squares of 1/sqrt(T) against t over 0..5 tau0, 4 replicas */
+    /* least squares of 1/sqrt(T) against t over 0..5 tau0, 64 replicas */
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     int m = 0;
-    for (uint64_t r = 0; r < 4; r++) {
+    for (uint64_t r = 0; r < 64; r++) {
         gm_dsmc_replica_init(rep, T0, T0, 21, r, NULL);
         for (int j = 1; j <= 20; j++) {
             double t = 0.25 * j * tau0, T[1];
