@@ -66,8 +66,10 @@ static inline void cross(const double a[3], const double b[3], double out[3])
 
 /* The rule itself, inlined into the event loop (gm_dsmc_collide is its
  * exported face). */
-static inline void collide(const gm_dsmc_pair *pair, const double e[3], double v1[3], double w1[3],
-                           double v2[3], double w2[3], int update2)
+static inline __attribute__((always_inline)) void collide(const gm_dsmc_pair *pair,
+                                                          const double e[3], double v1[3],
+                                                          double w1[3], double v2[3], double w2[3],
+                                                          int update2)
 {
     double g[3] = {v1[0] - v2[0], v1[1] - v2[1], v1[2] - v2[2]};
     if (pair->rough) {
@@ -110,7 +112,8 @@ void gm_dsmc_collide(const gm_dsmc_pair *pair, const double e[3], double v1[3], 
 
 /* Inlined into the event loop, so that the generator's state stays in
  * registers (gm_dsmc_sample_contact is its exported face). */
-static inline void sample_contact(gm_rng *rng, const double u[3], double e[3])
+static inline __attribute__((always_inline)) void sample_contact(gm_rng *rng, const double u[3],
+                                                                 double e[3])
 {
     double inv = 1.0 / sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
     double z[3] = {u[0] * inv, u[1] * inv, u[2] * inv};
@@ -190,8 +193,8 @@ struct gm_dsmc_replica {
     size_t n_cls;
     double *cum;  /* cumulative majorant rates of the classes */
     double *vsum; /* per class: vmax_k + vmax_i (the species majorant's bound) */
-    double rate; /* total majorant rate */
-    int dirty;   /* cum out of date */
+    double rate;  /* total majorant rate */
+    int dirty;    /* cum out of date */
     double time;
     uint64_t collisions, candidates, since_rescan, rescan_every;
     gm_rng rng;
