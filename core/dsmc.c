@@ -199,7 +199,7 @@ struct gm_dsmc_replica {
     uint64_t collisions, candidates, since_rescan, rescan_every;
     gm_rng rng;
 
-    /* The candidate clock (clock_tick): the waiting times since t0 are
+    /* The candidate clock (species_burst): the waiting times since t0 are
      * -log of the uniforms, summed as -log of their product P; the target
      * is reached when P <= thr = exp(-rate (target - t0)). */
     double t0, P, thr, target, inv_rate;
@@ -607,20 +607,6 @@ static void rebuild(gm_dsmc_replica *rep)
     rep->dirty = 0;
 }
 
-/* The class whose share of the cumulative table holds x in [0, rate). */
-static size_t pick_class(const gm_dsmc_replica *rep, double x)
-{
-    size_t lo = 0, hi = rep->n_cls - 1;
-    while (lo < hi) {
-        size_t mid = lo + (hi - lo) / 2;
-        if (rep->cum[mid] > x)
-            hi = mid;
-        else
-            lo = mid + 1;
-    }
-    return lo;
-}
-
 int gm_dsmc_replica_init(gm_dsmc_replica *rep, const double *T_tr0, const double *T_rot0,
                          uint64_t seed, uint64_t stream, gm_error *err)
 {
@@ -698,53 +684,11 @@ static inline void clock_fold(gm_dsmc_replica *rep)
     rep->armed = 0;
 }
 
-/* The next candidate of a Poisson process of rate rep->rate: returns 1
- * when it falls at or past t (the replica is then at t), else 0 with the
- * candidate drawn (its time is clock_now).  The waiting times are the
- * exponentials -log(u) / rate of the event loop, summed through the
- * product of the u: one logarithm per collision instead of one per
- * candidate, the same process. */
-static inline int clock_tick(gm_dsmc_replica *rep, gm_rng *rng, double t)
-{
-    if (!rep->armed) {
-        double x = rep->rate * (t - rep->t0);
-        rep->capped = !(x <= GM_DSMC_CLOCK_CAP);
-        rep->thr = exp(-(rep->capped ? GM_DSMC_CLOCK_CAP : x));
-        rep->armed = 1;
-    }
-    rep->P *= gm_rng_uniform_pos(rng);
-    if (rep->P <= rep->thr) {
-        double at = rep->t0 - log(rep->P) * rep->inv_rate;
-        if (!rep->capped || at >= t) {
-            /* memoryless: the wait that overshoots t is dropped */
-            rep->time = rep->t0 = t;
-            rep->P = 1;
-            rep->armed = 0;
-            return 1;
-        }
-        rep->time = rep->t0 = at;
-        rep->P = 1;
-        rep->armed = 0;
-    }
-    return 0;
-}
-
-/* The time of the candidate just drawn. */
-static inline double clock_now(gm_dsmc_replica *rep)
-{
-    rep->time = rep->t0 - log(rep->P) * rep->inv_rate;
-    return rep->time;
-}
-
-/* Brings particle a's displacement up to the time t. */
-static inline void catch_up(gm_dsmc_replica *rep, size_t a, double t)
-{
-    gm_state *s = &rep->st[a];
-    double dt = t - s->t;
-    for (int c = 0; c < 3; c++)
-        s->R[c] += rep->v[a].c[c] * dt;
-    s->t = t;
-}
+/* The candidate clock of the burst loops: candidates are a Poisson process
+ * of rate rep->rate, their waiting times the exponentials -log(u) / rate,
+ * summed through the product P of the u (one logarithm per collision
+ * instead of one per candidate, the same process); the target t is passed
+ * when P <= thr = exp(-rate (t - t0)). */
 
 /* Raises species k's vmax if particle a now moves faster. */
 static inline void raise_vmax(gm_dsmc_replica *rep, size_t k, size_t a)
@@ -972,6 +916,126 @@ static int advance_species(gm_dsmc_replica *rep, double t, uint64_t max_candidat
     return 1;
 }
 
+/* The binned majorant's inner loop, with the generator and the clock in
+ * registers.  A collision that moves a particle to another bin (or raises
+ * a top bound) changes the class rates: the clock then restarts at the
+ * collision's time with the new total rate (memoryless, no logarithm), so
+ * the loop goes on without leaving.  Leaves when t is reached (returns 0),
+ * a relayout is due, the rate vanished, or the budget is spent (returns 1). */
+static int binned_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64_t *used)
+{
+    gm_rng rng = rep->rng;
+    const gm_dsmc_class *cls = rep->cls;
+    const size_t n_cls = rep->n_cls;
+    const double *cum = rep->cum, *S = rep->S;
+    double rate = rep->rate, inv_rate = rep->inv_rate;
+    gm_vec3 *v = rep->v;
+    gm_state *st = rep->st;
+    double P = rep->P, thr = rep->thr, t0 = rep->t0;
+    int capped = rep->capped, armed = 1;
+
+    uint64_t room = rep->rescan_every - rep->since_rescan;
+    uint64_t turns = 0, cand = 0;
+    int status = 1;
+    if (budget > room)
+        budget = room;
+    while (turns < budget) {
+        turns++;
+        P *= gm_rng_uniform_pos(&rng);
+        if (P <= thr) {
+            double at = t0 - log(P) * inv_rate;
+            P = 1;
+            if (!capped || at >= t) {
+                /* memoryless: the wait that overshoots t is dropped */
+                t0 = t;
+                status = 0;
+                armed = 0;
+                break;
+            }
+            t0 = at; /* folded: -log P stays below the cap */
+            double x = rate * (t - t0);
+            capped = !(x <= GM_DSMC_CLOCK_CAP);
+            thr = exp(-(capped ? GM_DSMC_CLOCK_CAP : x));
+        }
+        cand++;
+        const gm_dsmc_class *cl =
+            &cls[n_cls == 1 ? 0 : class_of(cum, n_cls, gm_rng_uniform(&rng) * rate)];
+        size_t a, b;
+        if (cl->self) {
+            a = pick_weighted(rep, cl->k, &rng);
+            b = cl->base_a + (size_t)gm_rng_below(&rng, cl->n_a - 1);
+            b += b >= a;
+        } else {
+            double wa = (double)cl->n_b * S[cl->k], wb = (double)cl->n_a * S[cl->i];
+            if (gm_rng_uniform(&rng) * (wa + wb) < wa) {
+                a = pick_weighted(rep, cl->k, &rng);
+                b = cl->base_b + (size_t)gm_rng_below(&rng, cl->n_b);
+            } else {
+                a = cl->base_a + (size_t)gm_rng_below(&rng, cl->n_a);
+                b = pick_weighted(rep, cl->i, &rng);
+            }
+        }
+        const double *va = v[a].c, *vb = v[b].c;
+        double u[3] = {va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]};
+        double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+        /* the bounds from the speeds just read (the bin a particle is filed
+         * in is always the bin of its speed): no load of bin[] */
+        double U = rep->edge[cl->k * GM_DSMC_BINS + speed_bin(rep, cl->k, speed2(rep, a))] +
+                   rep->edge[cl->i * GM_DSMC_BINS + speed_bin(rep, cl->i, speed2(rep, b))];
+        double bound = U * gm_rng_uniform(&rng);
+        if (!(bound * bound < u2))
+            continue; /* rejected: a pseudo-event of the majorant */
+
+        rep->collisions++;
+        double now = t0 - log(P) * inv_rate;
+        gm_state *sa = &st[a], *sb = &st[b];
+        double dt = now - sa->t;
+        for (int c = 0; c < 3; c++)
+            sa->R[c] += v[a].c[c] * dt;
+        sa->t = now;
+        double e[3];
+        sample_contact(&rng, u, e);
+        if (cl->one_sided) {
+            collide(&cl->pair, e, v[a].c, sa->w, v[b].c, sb->w, 0);
+        } else {
+            dt = now - sb->t;
+            for (int c = 0; c < 3; c++)
+                sb->R[c] += v[b].c[c] * dt;
+            sb->t = now;
+            collide(&cl->pair, e, v[a].c, sa->w, v[b].c, sb->w, 1);
+            rebin(rep, cl->i, b);
+        }
+        rebin(rep, cl->k, a);
+        if (rep->dirty) {
+            /* new rates from now on: the clock restarts at this collision */
+            t0 = now;
+            P = 1;
+            rebuild(rep);
+            rate = rep->rate;
+            if (!(rate > 0)) {
+                armed = 0;
+                break;
+            }
+            inv_rate = 1.0 / rate;
+            double x = rate * (t - t0);
+            capped = !(x <= GM_DSMC_CLOCK_CAP);
+            thr = exp(-(capped ? GM_DSMC_CLOCK_CAP : x));
+        }
+    }
+    rep->rng = rng;
+    rep->time = P < 1 ? t0 - log(P) * inv_rate : t0;
+    rep->t0 = t0;
+    rep->P = P;
+    rep->thr = thr;
+    rep->capped = capped;
+    rep->armed = armed;
+    rep->inv_rate = inv_rate;
+    rep->candidates += cand;
+    rep->since_rescan += cand;
+    *used += turns;
+    return status;
+}
+
 /* The binned majorant: a candidate pair of a class is drawn with
  * probability proportional to U_a + U_b (one side by its bound, the other
  * uniformly, the side chosen by its share N_i S_k : N_k S_i; a self pair
@@ -983,8 +1047,8 @@ static int advance_species(gm_dsmc_replica *rep, double t, uint64_t max_candidat
  * candidates. */
 static int advance_binned(gm_dsmc_replica *rep, double t, uint64_t max_candidates)
 {
-    gm_rng *rng = &rep->rng;
-    for (uint64_t done = 0; done < max_candidates; done++) {
+    uint64_t done = 0;
+    while (done < max_candidates) {
         if (rep->since_rescan >= rep->rescan_every) {
             clock_fold(rep);
             rep->since_rescan = 0;
@@ -1000,52 +1064,14 @@ static int advance_binned(gm_dsmc_replica *rep, double t, uint64_t max_candidate
             rep->P = 1;
             return 0;
         }
-        if (clock_tick(rep, rng, t))
+        if (!rep->armed) {
+            double x = rep->rate * (t - rep->t0);
+            rep->capped = !(x <= GM_DSMC_CLOCK_CAP);
+            rep->thr = exp(-(rep->capped ? GM_DSMC_CLOCK_CAP : x));
+            rep->armed = 1;
+        }
+        if (binned_burst(rep, t, max_candidates - done, &done) == 0)
             return 0;
-        rep->candidates++;
-        rep->since_rescan++;
-
-        const gm_dsmc_class *cl =
-            &rep->cls[rep->n_cls == 1 ? 0 : pick_class(rep, gm_rng_uniform(rng) * rep->rate)];
-        size_t a, b;
-        if (cl->self) {
-            a = pick_weighted(rep, cl->k, rng);
-            b = cl->base_a + (size_t)gm_rng_below(rng, cl->n_a - 1);
-            b += b >= a;
-        } else {
-            double wa = (double)cl->n_b * rep->S[cl->k], wb = (double)cl->n_a * rep->S[cl->i];
-            if (gm_rng_uniform(rng) * (wa + wb) < wa) {
-                a = pick_weighted(rep, cl->k, rng);
-                b = cl->base_b + (size_t)gm_rng_below(rng, cl->n_b);
-            } else {
-                a = cl->base_a + (size_t)gm_rng_below(rng, cl->n_a);
-                b = pick_weighted(rep, cl->i, rng);
-            }
-        }
-        const double *va = rep->v[a].c, *vb = rep->v[b].c;
-        double u[3] = {va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]};
-        double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-        /* the bounds from the speeds just read (the bin a particle is filed
-         * in is always the bin of its speed): no load of bin[] */
-        double U = rep->edge[cl->k * GM_DSMC_BINS + speed_bin(rep, cl->k, speed2(rep, a))] +
-                   rep->edge[cl->i * GM_DSMC_BINS + speed_bin(rep, cl->i, speed2(rep, b))];
-        double bound = U * gm_rng_uniform(rng);
-        if (!(bound * bound < u2))
-            continue; /* rejected: a pseudo-event of the majorant */
-
-        rep->collisions++;
-        clock_now(rep);
-        catch_up(rep, a, rep->time);
-        double e[3];
-        gm_dsmc_sample_contact(rng, u, e);
-        if (cl->one_sided) {
-            gm_dsmc_collide(&cl->pair, e, rep->v[a].c, rep->st[a].w, rep->v[b].c, rep->st[b].w, 0);
-        } else {
-            catch_up(rep, b, rep->time);
-            gm_dsmc_collide(&cl->pair, e, rep->v[a].c, rep->st[a].w, rep->v[b].c, rep->st[b].w, 1);
-            rebin(rep, cl->i, b);
-        }
-        rebin(rep, cl->k, a);
     }
     return 1;
 }
