@@ -179,6 +179,15 @@ typedef struct gm_dsmc_class {
     gm_dsmc_pair pair;
 } gm_dsmc_class;
 
+/* What a candidate of the species majorant reads of its class, packed in
+ * one small record (the loop keeps one pointer): the cumulative majorant
+ * rate, the bound vmax_k + vmax_i, and the two blocks; for a self pair
+ * the second draw is among N - 1 and skips the first (adj = 1). */
+typedef struct gm_dsmc_hot {
+    double cum, vsum;
+    uint32_t base_a, n_a, base_b, n_b, adj, pad;
+} gm_dsmc_hot;
+
 struct gm_dsmc_replica {
     const gm_mixture *mix;
     size_t n, total;
@@ -191,10 +200,11 @@ struct gm_dsmc_replica {
     gm_vec3 *v0;     /* velocity at time 0 */
     gm_dsmc_class *cls;
     size_t n_cls;
-    double *cum;  /* cumulative majorant rates of the classes */
-    double *vsum; /* per class: vmax_k + vmax_i (the species majorant's bound) */
-    double rate;  /* total majorant rate */
-    int dirty;    /* cum out of date */
+    double *cum;      /* cumulative majorant rates of the classes */
+    double *vsum;     /* per class: vmax_k + vmax_i (the species majorant's bound) */
+    gm_dsmc_hot *hot; /* per class: what the species loop reads */
+    double rate;      /* total majorant rate */
+    int dirty;        /* cum out of date */
     double time;
     uint64_t collisions, candidates, since_rescan, rescan_every;
     gm_rng rng;
@@ -285,6 +295,7 @@ void gm_dsmc_replica_free(gm_dsmc_replica *rep)
     free(rep->st);
     free(rep->v0);
     free(rep->cls);
+    free(rep->hot);
     free(rep->cum);
     free(rep->perm);
     free(rep->bstart);
@@ -323,12 +334,13 @@ gm_dsmc_replica *gm_dsmc_replica_alloc_with(const gm_mixture *mix, const size_t 
     rep->base = calloc(1, words + 2 * sizeof(double));
     size_t max_cls = n * (n + 1) / 2 + n * n;
     rep->cls = calloc(max_cls, sizeof *rep->cls);
+    rep->hot = calloc(max_cls, sizeof *rep->hot);
     rep->cum = calloc(2 * max_cls, sizeof *rep->cum);
     rep->v = calloc(total, sizeof *rep->v);
     rep->st = aligned_alloc(64, total * sizeof *rep->st);
     rep->v0 = calloc(total, sizeof *rep->v0);
-    if (rep->base == NULL || rep->cls == NULL || rep->cum == NULL || rep->v == NULL ||
-        rep->st == NULL || rep->v0 == NULL) {
+    if (rep->base == NULL || rep->cls == NULL || rep->hot == NULL || rep->cum == NULL ||
+        rep->v == NULL || rep->st == NULL || rep->v0 == NULL) {
         gm_dsmc_replica_free(rep);
         return NULL;
     }
@@ -386,6 +398,12 @@ gm_dsmc_replica *gm_dsmc_replica_alloc_with(const gm_mixture *mix, const size_t 
             if (!(cl->weight > 0))
                 continue;
             gm_dsmc_pair_init(mix, k, i, &cl->pair);
+            gm_dsmc_hot *h = &rep->hot[c];
+            h->base_a = (uint32_t)cl->base_a;
+            h->n_a = (uint32_t)cl->n_a;
+            h->base_b = (uint32_t)cl->base_b;
+            h->n_b = (uint32_t)(cl->self ? cl->n_a - 1 : cl->n_b);
+            h->adj = cl->self ? 1u : 0u;
             c++;
         }
     }
@@ -602,6 +620,8 @@ static void rebuild(gm_dsmc_replica *rep)
             sum +=
                 cl->per_pair * ((double)cl->n_b * rep->S[cl->k] + (double)cl->n_a * rep->S[cl->i]);
         rep->cum[c] = sum;
+        rep->hot[c].cum = sum;
+        rep->hot[c].vsum = rep->vsum[c];
     }
     rep->rate = sum;
     rep->dirty = 0;
@@ -720,13 +740,13 @@ static inline uint32_t below32(gm_rng *rng, uint32_t x, uint32_t n)
 
 /* The class whose share of the cumulative table holds x: a branch-free
  * count for the few classes of most mixtures, else the bisection. */
-static inline size_t class_of(const double *cum, size_t n_cls, double x)
+static inline size_t class_of(const gm_dsmc_hot *hot, size_t n_cls, double x)
 {
     if (n_cls > 8) {
         size_t lo = 0, hi = n_cls - 1;
         while (lo < hi) {
             size_t mid = lo + (hi - lo) / 2;
-            if (cum[mid] > x)
+            if (hot[mid].cum > x)
                 hi = mid;
             else
                 lo = mid + 1;
@@ -735,24 +755,20 @@ static inline size_t class_of(const double *cum, size_t n_cls, double x)
     }
     size_t c = 0;
     for (size_t j = 0; j + 1 < n_cls; j++)
-        c += x >= cum[j];
+        c += x >= hot[j].cum;
     return c;
 }
 
-/* A pair of class cl drawn uniformly: both particles from the two halves of
- * one 64-bit draw. */
-static inline void draw_pair(gm_rng *rng, const gm_dsmc_class *cl, size_t *a, size_t *b)
+/* A pair of class h drawn uniformly: both particles from the two halves of
+ * one 64-bit draw, without a branch on the kind of pair. */
+static inline void draw_pair(gm_rng *rng, const gm_dsmc_hot *h, size_t *a, size_t *b)
 {
     uint64_t x = gm_rng_next(rng);
-    uint32_t ia = below32(rng, (uint32_t)x, (uint32_t)cl->n_a), ib;
-    if (cl->self) {
-        ib = below32(rng, (uint32_t)(x >> 32), (uint32_t)cl->n_a - 1);
-        ib += ib >= ia;
-    } else {
-        ib = below32(rng, (uint32_t)(x >> 32), (uint32_t)cl->n_b);
-    }
-    *a = cl->base_a + ia;
-    *b = cl->base_b + ib;
+    uint32_t ia = below32(rng, (uint32_t)x, h->n_a);
+    uint32_t ib = below32(rng, (uint32_t)(x >> 32), h->n_b);
+    ib += h->adj & (uint32_t) - (ib >= ia);
+    *a = h->base_a + (size_t)ia;
+    *b = h->base_b + (size_t)ib;
 }
 
 /* The species majorant's inner loop: candidates at a fixed majorant table,
@@ -770,7 +786,7 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
     gm_rng rng = rep->rng;
     const gm_dsmc_class *cls = rep->cls;
     const size_t n_cls = rep->n_cls;
-    const double *cum = rep->cum, *vsum = rep->vsum;
+    const gm_dsmc_hot *hot = rep->hot;
     const double rate = rep->rate, inv_rate = rep->inv_rate;
     gm_vec3 *v = rep->v;
     gm_state *st = rep->st;
@@ -782,24 +798,24 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
     size_t nc, na, nb;
     if (rep->has_next) {
         nu = rep->next_u[0];
-        nc = class_of(cum, n_cls, nu * rate);
+        nc = class_of(hot, n_cls, nu * rate);
         na = rep->next_a[0];
         nb = rep->next_b[0];
         if (nc != rep->next_c[0])
-            draw_pair(&rng, &cls[nc], &na, &nb);
+            draw_pair(&rng, &hot[nc], &na, &nb);
     } else {
         nu = gm_rng_uniform(&rng);
-        nc = class_of(cum, n_cls, nu * rate);
-        draw_pair(&rng, &cls[nc], &na, &nb);
+        nc = class_of(hot, n_cls, nu * rate);
+        draw_pair(&rng, &hot[nc], &na, &nb);
     }
 
     uint64_t room = rep->rescan_every - rep->since_rescan;
-    uint64_t turns = 0, cand = 0;
     int status = 1;
     if (budget > room)
         budget = room;
-    while (turns < budget) {
-        turns++;
+    uint64_t left = budget;
+    while (left > 0) {
+        left--;
         P *= gm_rng_uniform_pos(&rng);
         if (P <= thr) {
             double at = t0 - log(P) * inv_rate;
@@ -816,14 +832,12 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
             capped = !(x <= GM_DSMC_CLOCK_CAP);
             thr = exp(-(capped ? GM_DSMC_CLOCK_CAP : x));
         }
-        cand++;
-        const gm_dsmc_class *cl = &cls[nc];
-        size_t a = na, b = nb;
-        double bound = vsum[nc];
+        size_t cc = nc, a = na, b = nb;
+        double bound = hot[cc].vsum;
         /* the next candidate, requested from memory now */
         nu = gm_rng_uniform(&rng);
-        nc = n_cls == 1 ? 0 : class_of(cum, n_cls, nu * rate);
-        draw_pair(&rng, &cls[nc], &na, &nb);
+        nc = n_cls == 1 ? 0 : class_of(hot, n_cls, nu * rate);
+        draw_pair(&rng, &hot[nc], &na, &nb);
         __builtin_prefetch(v[na].c);
         __builtin_prefetch(v[nb].c);
         __builtin_prefetch(&st[na]);
@@ -837,6 +851,7 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
             continue; /* rejected: a pseudo-event of the majorant */
 
         rep->collisions++;
+        const gm_dsmc_class *cl = &cls[cc];
         double now = t0 - log(P) * inv_rate;
         gm_state *sa = &st[a], *sb = &st[b];
         double dt = now - sa->t;
@@ -876,6 +891,7 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
     rep->next_c[0] = nc;
     rep->next_a[0] = na;
     rep->next_b[0] = nb;
+    uint64_t turns = budget - left, cand = turns - (status == 0);
     rep->candidates += cand;
     rep->since_rescan += cand;
     *used += turns;
@@ -927,7 +943,7 @@ static int binned_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64_
     gm_rng rng = rep->rng;
     const gm_dsmc_class *cls = rep->cls;
     const size_t n_cls = rep->n_cls;
-    const double *cum = rep->cum, *S = rep->S;
+    const double *S = rep->S;
     double rate = rep->rate, inv_rate = rep->inv_rate;
     gm_vec3 *v = rep->v;
     gm_state *st = rep->st;
@@ -959,7 +975,7 @@ static int binned_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64_
         }
         cand++;
         const gm_dsmc_class *cl =
-            &cls[n_cls == 1 ? 0 : class_of(cum, n_cls, gm_rng_uniform(&rng) * rate)];
+            &cls[n_cls == 1 ? 0 : class_of(rep->hot, n_cls, gm_rng_uniform(&rng) * rate)];
         size_t a, b;
         if (cl->self) {
             a = pick_weighted(rep, cl->k, &rng);
