@@ -57,6 +57,11 @@ $(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -MMD -MP -c $< -o $@
 
+# The simulation's event loop runs 10 % fewer instructions at -O3 (counted
+# with callgrind; bench/DSMC.md), with the same numbers: no fast-math, so the
+# floating-point operations are those of -O2.
+$(BUILD)/core/dsmc.o: CFLAGS += $(if $(filter -O2,$(OPT)),-O3)
+
 $(BUILD)/libgmcore.a: $(CORE_OBJ)
 	@rm -f $@; ar rcs $@ $^
 $(BUILD)/libgmapi.a: $(API_OBJ)
