@@ -67,6 +67,11 @@ $(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -MMD -MP -c $< -o $@
 
+# The simulation's event loop runs 10 % fewer instructions at -O3 (counted
+# with callgrind; bench/DSMC.md), with the same numbers: no fast-math, so the
+# floating-point operations are those of -O2.
+$(BUILD)/core/dsmc.o: CFLAGS += $(if $(filter -O2,$(OPT)),-O3)
+
 $(BUILD)/libgmcore.a: $(CORE_OBJ)
 	@rm -f $@; ar rcs $@ $^
 $(BUILD)/libgmapi.a: $(API_OBJ)
@@ -180,7 +185,7 @@ figures: all
 	bash docs/figures/make_figures.sh $(BINDIR)
 # ---- end of dashboard, sweeps, figures, browser tests ------------------------
 
-# ---- benchmarks (bench/, issue 4) ---------------------------------------------
+# ---- benchmarks (bench/) -----------------------------------------------------
 # make bench: builds the harness bench/bench.c against the two libraries and
 # runs bench/run.sh (under 5 minutes), which times every path, runs the Python
 # peer (bench/peer/), and rewrites bench/RESULTS.md and bench/*.svg.
@@ -190,9 +195,19 @@ DEB_BENCH := gnuplot-nox python3-numpy python3-scipy
 $(BUILD)/bench/bench: bench/bench.c $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $< $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
-bench: all $(BUILD)/bench/bench
+bench: all $(BUILD)/bench/bench $(BUILD)/bench/dsmc_bench
 	@$(MAKE) --no-print-directory deps DEB_ALL="$(DEB_BENCH)"
 	bash bench/run.sh $(BUILD)/bench/bench $(BINDIR)
+	@$(MAKE) --no-print-directory deps-mpi mpi
+	bash bench/dsmc.sh $(BUILD)/bench/dsmc_bench $(BINDIR)
+# make bench-dsmc: only the simulation's speed and scaling (bench/DSMC.md)
+.PHONY: bench-dsmc
+bench-dsmc: all $(BUILD)/bench/dsmc_bench
+	@$(MAKE) --no-print-directory deps-mpi mpi
+	bash bench/dsmc.sh $(BUILD)/bench/dsmc_bench $(BINDIR)
+$(BUILD)/bench/dsmc_bench: bench/dsmc_bench.c $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $< $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
 # make bench-metrics: what the /metrics counters cost a request (bench/metrics_bench.c).
 .PHONY: bench-metrics
 $(BUILD)/bench/metrics_bench: bench/metrics_bench.c $(BUILD)/server/metrics.o $(BUILD)/libgmapi.a
@@ -202,7 +217,7 @@ bench-metrics: $(BUILD)/bench/metrics_bench
 	$(BUILD)/bench/metrics_bench
 # ---- end of benchmarks ----------------------------------------------------------
 
-# ---- simulation (core/dsmc.c, issue 6) -----------------------------------------
+# ---- simulation (core/dsmc.c) -----------------------------------------
 # make validation: runs bin/granmix simulate beside the theory on the paper's
 # mixtures and on hard cases (tools/validation.py, about a minute on 2 cores)
 # and rewrites docs/validation.md.
@@ -211,7 +226,7 @@ validation: $(BINDIR)/granmix
 	python3 tools/validation.py $(BINDIR) docs/validation.md
 # ---- end of simulation ----------------------------------------------------------
 
-# ---- reliability: fuzzing, sanitizers, valgrind, load, hostile clients (issue 5) --
+# ---- reliability: fuzzing, sanitizers, valgrind, load, hostile clients ------------
 # make fuzz              the libFuzzer targets (clang, ASan + UBSan; tests/fuzz/):
 #                        fuzz_api for FUZZ_SECONDS (default 600), fuzz_json and
 #                        fuzz_head (the HTTP request head, raw bytes) a quarter each, from the seed corpus tests/fuzz/corpus and
@@ -363,5 +378,23 @@ reliability:
 	@$(MAKE) --no-print-directory SAN= TSAN= tsan-test
 -include $(wildcard $(FUZZ_BUILD)/*/*.d)
 # ---- end of reliability -----------------------------------------------------------
+
+# ---- MPI and Slurm (mpi/, deploy/slurm/) -------------------------------------
+# make mpi: bin/granmix-mpi, `granmix simulate` with the replicas spread over
+# MPI ranks (Open MPI from Debian; the normal build does not need it).
+# tests/scripts/test_mpi.sh and test_slurm.sh (a single-node Slurm started
+# by the test) need both; `make test` installs them with the others.
+DEB_MPI   := openmpi-bin libopenmpi-dev slurm-wlm munge
+MPICC     ?= mpicc
+.PHONY: mpi deps-mpi
+test: deps-mpi
+scripts: $(BINDIR)/granmix-mpi
+deps-mpi: deps
+	@$(MAKE) --no-print-directory deps DEB_ALL="$(DEB_MPI)"
+mpi: deps-check $(BINDIR)/granmix-mpi
+$(BINDIR)/granmix-mpi: mpi/granmix_mpi.c $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
+	@mkdir -p $(dir $@)
+	$(MPICC) $(CFLAGS) $^ -o $@ $(LDLIBS)
+# ---- end of MPI and Slurm -------------------------------------------------------
 
 -include $(wildcard $(BUILD)/*/*.d $(BUILD)/tests/*.d)

@@ -22,6 +22,24 @@
  * rounding of |v_a - v_b| can never exceed vmax_a + vmax_b. */
 #define GM_DSMC_VMAX_SLACK (1.0 + 1e-12)
 
+/* Speed bins of the binned majorant, per species: bin j < B-1 holds the
+ * speeds in [vtop 2^((j-B)/4), vtop 2^((j-B+1)/4)) (bin 0 everything
+ * below), the top bin the speeds above vtop 2^(-1/4); vtop is the largest
+ * speed at the last layout.  32 quarter-octaves span a factor 256 in speed:
+ * a bound overshoots a speed by at most 2^(1/4) (9 % on average). */
+#define GM_DSMC_BINS_PER_OCTAVE 2
+#define GM_DSMC_BINS 16
+
+/* The binned layout is renewed every this many x N candidates (the bins
+ * follow a cooling gas on their own; the layout only recentres them). */
+#define GM_DSMC_RELAYOUT 8
+
+/* Candidates drawn ahead of their use, so that their velocities arrive
+ * from memory in the meantime.  Measured (bench/dsmc_bench, 6e4 and 1e6
+ * particles): 1 ahead gains 5 %; 4 or 8 ahead lose it again to the
+ * bookkeeping. */
+#define GM_DSMC_AHEAD 1
+
 /* ---- the collision rule ------------------------------------------------ */
 
 void gm_dsmc_pair_init(const gm_mixture *mix, size_t k, size_t i, gm_dsmc_pair *pair)
@@ -46,8 +64,12 @@ static inline void cross(const double a[3], const double b[3], double out[3])
     out[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-void gm_dsmc_collide(const gm_dsmc_pair *pair, const double e[3], double v1[3], double w1[3],
-                     double v2[3], double w2[3], int update2)
+/* The rule itself, inlined into the event loop (gm_dsmc_collide is its
+ * exported face). */
+static inline __attribute__((always_inline)) void collide(const gm_dsmc_pair *pair,
+                                                          const double e[3], double v1[3],
+                                                          double w1[3], double v2[3], double w2[3],
+                                                          int update2)
 {
     double g[3] = {v1[0] - v2[0], v1[1] - v2[1], v1[2] - v2[2]};
     if (pair->rough) {
@@ -82,10 +104,19 @@ void gm_dsmc_collide(const gm_dsmc_pair *pair, const double e[3], double v1[3], 
     }
 }
 
-void gm_dsmc_sample_contact(gm_rng *rng, const double u[3], double e[3])
+void gm_dsmc_collide(const gm_dsmc_pair *pair, const double e[3], double v1[3], double w1[3],
+                     double v2[3], double w2[3], int update2)
 {
-    double un = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-    double z[3] = {u[0] / un, u[1] / un, u[2] / un};
+    collide(pair, e, v1, w1, v2, w2, update2);
+}
+
+/* Inlined into the event loop, so that the generator's state stays in
+ * registers (gm_dsmc_sample_contact is its exported face). */
+static inline __attribute__((always_inline)) void sample_contact(gm_rng *rng, const double u[3],
+                                                                 double e[3])
+{
+    double inv = 1.0 / sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    double z[3] = {u[0] * inv, u[1] * inv, u[2] * inv};
     /* An orthonormal basis (b1, b2, z) without branches on small
      * components: Duff et al., "Building an orthonormal basis, revisited",
      * JCGT 6 (2017). */
@@ -105,9 +136,15 @@ void gm_dsmc_sample_contact(gm_rng *rng, const double u[3], double e[3])
         py = 2.0 * gm_rng_uniform(rng) - 1.0;
         r2 = px * px + py * py;
     } while (r2 >= 1.0 || r2 == 0.0);
-    double cp = (px * px - py * py) / r2, sp = 2.0 * px * py / r2;
+    double ir2 = 1.0 / r2;
+    double cp = (px * px - py * py) * ir2, sp = 2.0 * px * py * ir2;
     for (int c = 0; c < 3; c++)
         e[c] = mu * z[c] + st * (cp * b1[c] + sp * b2[c]);
+}
+
+void gm_dsmc_sample_contact(gm_rng *rng, const double u[3], double e[3])
+{
+    sample_contact(rng, u, e);
 }
 
 /* ---- one replica ------------------------------------------------------- */
@@ -137,9 +174,19 @@ typedef struct gm_dsmc_class {
     size_t k, i;
     size_t base_a, n_a, base_b, n_b;
     int self, one_sided;
-    double weight; /* pairs x pi sigma_ki^2 g2_ki / V (x N/(N-1) for a self pair) */
+    double weight;   /* pairs x pi sigma_ki^2 g2_ki / V (x N/(N-1) for a self pair) */
+    double per_pair; /* weight / pairs */
     gm_dsmc_pair pair;
 } gm_dsmc_class;
+
+/* What a candidate of the species majorant reads of its class, packed in
+ * one small record (the loop keeps one pointer): the cumulative majorant
+ * rate, the bound vmax_k + vmax_i, and the two blocks; for a self pair
+ * the second draw is among N - 1 and skips the first (adj = 1). */
+typedef struct gm_dsmc_hot {
+    double cum, vsum;
+    uint32_t base_a, n_a, base_b, n_b, adj, pad;
+} gm_dsmc_hot;
 
 struct gm_dsmc_replica {
     const gm_mixture *mix;
@@ -153,12 +200,40 @@ struct gm_dsmc_replica {
     gm_vec3 *v0;     /* velocity at time 0 */
     gm_dsmc_class *cls;
     size_t n_cls;
-    double *cum; /* cumulative majorant rates of the classes */
-    double rate; /* total majorant rate */
-    int dirty;   /* cum out of date */
+    double *cum;      /* cumulative majorant rates of the classes */
+    double *vsum;     /* per class: vmax_k + vmax_i (the species majorant's bound) */
+    gm_dsmc_hot *hot; /* per class: what the species loop reads */
+    double rate;      /* total majorant rate */
+    int dirty;        /* cum out of date */
     double time;
     uint64_t collisions, candidates, since_rescan, rescan_every;
     gm_rng rng;
+
+    /* The candidate clock (species_burst): the waiting times since t0 are
+     * -log of the uniforms, summed as -log of their product P; the target
+     * is reached when P <= thr = exp(-rate (target - t0)). */
+    double t0, P, thr, target, inv_rate;
+    int armed, capped;
+
+    /* The species majorant's next candidates, drawn GM_DSMC_AHEAD ahead
+     * (draw_next), used in turn from slot `ahead`. */
+    int has_next;
+    unsigned ahead;
+    size_t next_c[GM_DSMC_AHEAD], next_a[GM_DSMC_AHEAD], next_b[GM_DSMC_AHEAD];
+    double next_u[GM_DSMC_AHEAD];
+
+    /* The binned majorant (gm_dsmc_majorant): per particle a bound U_a >=
+     * |v_a|, the upper edge of its speed bin; particles of species k sit in
+     * perm[base_k, base_k + N_k) sorted by bin, bin j of species k in
+     * [bstart[kB + j], + bcount[kB + j]). */
+    int binned;
+    uint32_t *perm, *pos; /* perm[pos[a]] = a */
+    uint8_t *bin;         /* bin of particle a */
+    uint32_t *bstart, *bcount;
+    double *edge;      /* n x B speed bounds */
+    double *vtop2_inv; /* per species: 1 / vtop^2 of the layout */
+    double *S;         /* per species: sum of the bounds U_a */
+    int *S_dirty;
 };
 
 int gm_dsmc_layout(const gm_mixture *mix, size_t particles, size_t *counts, gm_error *err)
@@ -220,11 +295,21 @@ void gm_dsmc_replica_free(gm_dsmc_replica *rep)
     free(rep->st);
     free(rep->v0);
     free(rep->cls);
+    free(rep->hot);
     free(rep->cum);
+    free(rep->perm);
+    free(rep->bstart);
+    free(rep->edge);
     free(rep);
 }
 
 gm_dsmc_replica *gm_dsmc_replica_alloc(const gm_mixture *mix, const size_t *counts)
+{
+    return gm_dsmc_replica_alloc_with(mix, counts, GM_DSMC_MAJORANT_SPECIES);
+}
+
+gm_dsmc_replica *gm_dsmc_replica_alloc_with(const gm_mixture *mix, const size_t *counts,
+                                            gm_dsmc_majorant majorant)
 {
     if (mix == NULL || !mix->prepared || counts == NULL)
         return NULL;
@@ -249,15 +334,17 @@ gm_dsmc_replica *gm_dsmc_replica_alloc(const gm_mixture *mix, const size_t *coun
     rep->base = calloc(1, words + 2 * sizeof(double));
     size_t max_cls = n * (n + 1) / 2 + n * n;
     rep->cls = calloc(max_cls, sizeof *rep->cls);
-    rep->cum = calloc(max_cls, sizeof *rep->cum);
+    rep->hot = calloc(max_cls, sizeof *rep->hot);
+    rep->cum = calloc(2 * max_cls, sizeof *rep->cum);
     rep->v = calloc(total, sizeof *rep->v);
     rep->st = aligned_alloc(64, total * sizeof *rep->st);
     rep->v0 = calloc(total, sizeof *rep->v0);
-    if (rep->base == NULL || rep->cls == NULL || rep->cum == NULL || rep->v == NULL ||
-        rep->st == NULL || rep->v0 == NULL) {
+    if (rep->base == NULL || rep->cls == NULL || rep->hot == NULL || rep->cum == NULL ||
+        rep->v == NULL || rep->st == NULL || rep->v0 == NULL) {
         gm_dsmc_replica_free(rep);
         return NULL;
     }
+    rep->vsum = rep->cum + max_cls;
     rep->count = rep->base + n;
     double *dbl = (double *)(void *)(rep->count + n);
     rep->inertia = dbl;
@@ -307,15 +394,183 @@ gm_dsmc_replica *gm_dsmc_replica_alloc(const gm_mixture *mix, const size_t *coun
                 pairs = (double)counts[k] * (double)counts[i];
             }
             cl->weight = pairs * per_pair;
+            cl->per_pair = per_pair;
             if (!(cl->weight > 0))
                 continue;
             gm_dsmc_pair_init(mix, k, i, &cl->pair);
+            gm_dsmc_hot *h = &rep->hot[c];
+            h->base_a = (uint32_t)cl->base_a;
+            h->n_a = (uint32_t)cl->n_a;
+            h->base_b = (uint32_t)cl->base_b;
+            h->n_b = (uint32_t)(cl->self ? cl->n_a - 1 : cl->n_b);
+            h->adj = cl->self ? 1u : 0u;
             c++;
         }
     }
     rep->n_cls = c;
     rep->rescan_every = total > 4096 ? total : 4096;
+    if (majorant == GM_DSMC_MAJORANT_BINNED) {
+        rep->binned = 1;
+        rep->rescan_every *= GM_DSMC_RELAYOUT;
+        size_t nb = n * GM_DSMC_BINS;
+        /* perm, pos (uint32), bin (uint8): 9 bytes a particle */
+        rep->perm = malloc(total * (2 * sizeof(uint32_t) + 1));
+        rep->bstart = malloc(2 * nb * sizeof(uint32_t));
+        rep->edge = malloc((nb + 3 * n) * sizeof(double));
+        if (rep->perm == NULL || rep->bstart == NULL || rep->edge == NULL) {
+            gm_dsmc_replica_free(rep);
+            return NULL;
+        }
+        rep->pos = rep->perm + total;
+        rep->bin = (uint8_t *)(rep->pos + total);
+        rep->bcount = rep->bstart + nb;
+        rep->vtop2_inv = rep->edge + nb;
+        rep->S = rep->vtop2_inv + n;
+        rep->S_dirty = (int *)(void *)(rep->S + n); /* n ints fit in n doubles */
+    }
     return rep;
+}
+
+/* ---- the binned majorant ---- */
+
+/* The bin of a speed s (s2 = s^2) in species k's layout. */
+static inline unsigned speed_bin(const gm_dsmc_replica *rep, size_t k, double s2)
+{
+    double x = s2 * rep->vtop2_inv[k];
+    if (!(x > 0x1p-1000))
+        return 0;
+    /* the binary exponent of x, read from its bits (x normal, > 0) */
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    int e = (int)(bits >> 52) - 1023; /* x in [2^e, 2^(e+1)) */
+#if GM_DSMC_BINS_PER_OCTAVE == 4
+    /* x in [2^(h/2), 2^((h+1)/2)): s in a quarter octave */
+    int h = 2 * e + (x >= ldexp(M_SQRT2, e));
+#else
+    /* x in [2^h, 2^(h+1)): s in a half octave */
+    int h = e;
+#endif
+    int j = h + GM_DSMC_BINS;
+    return j < 0 ? 0 : j > GM_DSMC_BINS - 1 ? GM_DSMC_BINS - 1 : (unsigned)j;
+}
+
+static inline double speed2(const gm_dsmc_replica *rep, size_t a)
+{
+    const double *x = rep->v[a].c;
+    return x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+}
+
+/* Sorts every species' particles into bins around its vmax (a counting
+ * sort) and sets the bounds. */
+static void layout_bins(gm_dsmc_replica *rep)
+{
+    for (size_t k = 0; k < rep->n; k++) {
+        size_t b0 = rep->base[k], N = rep->count[k];
+        uint32_t *bs = rep->bstart + k * GM_DSMC_BINS, *bc = rep->bcount + k * GM_DSMC_BINS;
+        double *edge = rep->edge + k * GM_DSMC_BINS, vtop = rep->vmax[k];
+        rep->vtop2_inv[k] = vtop > 0 ? 1.0 / (vtop * vtop) : 0.0;
+        for (unsigned j = 0; j < GM_DSMC_BINS; j++) {
+            edge[j] = vtop * exp2(((double)j - (GM_DSMC_BINS - 1)) / GM_DSMC_BINS_PER_OCTAVE) *
+                      GM_DSMC_VMAX_SLACK;
+            bc[j] = 0;
+        }
+        edge[GM_DSMC_BINS - 1] = vtop; /* vmax already carries the slack */
+        for (size_t a = b0; a < b0 + N; a++) {
+            unsigned j = speed_bin(rep, k, speed2(rep, a));
+            rep->bin[a] = (uint8_t)j;
+            bc[j]++;
+        }
+        uint32_t at = (uint32_t)b0;
+        for (unsigned j = 0; j < GM_DSMC_BINS; j++) {
+            bs[j] = at;
+            at += bc[j];
+        }
+        /* place, counting up from each start (bc restored below) */
+        for (unsigned j = 0; j < GM_DSMC_BINS; j++)
+            bc[j] = 0;
+        for (size_t a = b0; a < b0 + N; a++) {
+            unsigned j = rep->bin[a];
+            uint32_t p = bs[j] + bc[j]++;
+            rep->perm[p] = (uint32_t)a;
+            rep->pos[a] = p;
+        }
+        rep->S_dirty[k] = 1;
+    }
+}
+
+static inline void perm_swap(gm_dsmc_replica *rep, uint32_t p, uint32_t q)
+{
+    uint32_t a = rep->perm[p], b = rep->perm[q];
+    rep->perm[p] = b;
+    rep->perm[q] = a;
+    rep->pos[b] = p;
+    rep->pos[a] = q;
+}
+
+/* Moves particle a of species k to bin `to`, one boundary at a time: the
+ * segments stay contiguous. */
+static void bin_move(gm_dsmc_replica *rep, size_t k, uint32_t a, unsigned to)
+{
+    unsigned j = rep->bin[a];
+    uint32_t *bs = rep->bstart + k * GM_DSMC_BINS, *bc = rep->bcount + k * GM_DSMC_BINS;
+    while (j < to) { /* a to the last slot of bin j, which then joins bin j+1 */
+        perm_swap(rep, rep->pos[a], bs[j] + bc[j] - 1);
+        bc[j]--;
+        bs[j + 1]--;
+        bc[j + 1]++;
+        j++;
+    }
+    while (j > to) { /* a to the first slot of bin j, which then joins bin j-1 */
+        perm_swap(rep, rep->pos[a], bs[j]);
+        bc[j]--;
+        bs[j]++;
+        bc[j - 1]++;
+        j--;
+    }
+    const double *edge = rep->edge + k * GM_DSMC_BINS;
+    rep->S[k] += edge[to] - edge[rep->bin[a]];
+    rep->bin[a] = (uint8_t)to;
+}
+
+/* After particle a of species k changed velocity: its bin, and the top
+ * bound when it moves faster than every bound. */
+static inline void rebin(gm_dsmc_replica *rep, size_t k, size_t a)
+{
+    double s2 = speed2(rep, a);
+    unsigned j = speed_bin(rep, k, s2);
+    double *top = rep->edge + k * GM_DSMC_BINS + GM_DSMC_BINS - 1;
+    if (j == GM_DSMC_BINS - 1 && s2 > *top * *top) {
+        /* exact again from the counts: a new top bound is rare */
+        *top = sqrt(s2) * GM_DSMC_VMAX_SLACK;
+        rep->vmax[k] = *top;
+        rep->S_dirty[k] = 1;
+        rep->dirty = 1;
+    }
+    if (j != rep->bin[a]) {
+        /* S follows by the difference of the bounds; it is recomputed
+         * exactly at every layout and new top bound, so that its rounding
+         * (1e-16 relative a move) never accumulates */
+        bin_move(rep, k, (uint32_t)a, j);
+        rep->dirty = 1;
+    }
+}
+
+/* A particle of species k drawn with probability U_a / S_k. */
+static inline size_t pick_weighted(gm_dsmc_replica *rep, size_t k, gm_rng *rng)
+{
+    const uint32_t *bs = rep->bstart + k * GM_DSMC_BINS, *bc = rep->bcount + k * GM_DSMC_BINS;
+    const double *edge = rep->edge + k * GM_DSMC_BINS;
+    double x = gm_rng_uniform(rng) * rep->S[k];
+    unsigned j = GM_DSMC_BINS - 1;
+    for (; j > 0; j--) {
+        double w = (double)bc[j] * edge[j];
+        if (x < w)
+            break;
+        x -= w;
+    }
+    while (bc[j] == 0) /* only after rounding at the very end of the table */
+        j = (j + 1) % GM_DSMC_BINS;
+    return rep->perm[bs[j] + (uint32_t)gm_rng_below(rng, bc[j])];
 }
 
 /* Recomputes every vmax exactly from the particles. */
@@ -333,33 +588,43 @@ static void rescan(gm_dsmc_replica *rep)
         rep->vmax[k] = sqrt(m2) * GM_DSMC_VMAX_SLACK;
     }
     rep->dirty = 1;
+    if (rep->binned)
+        layout_bins(rep);
 }
 
 /* Rebuilds the cumulative majorant table from the vmax bounds. */
 static void rebuild(gm_dsmc_replica *rep)
 {
     double sum = 0;
+    if (rep->binned) {
+        for (size_t k = 0; k < rep->n; k++) {
+            if (!rep->S_dirty[k])
+                continue;
+            const uint32_t *bc = rep->bcount + k * GM_DSMC_BINS;
+            const double *edge = rep->edge + k * GM_DSMC_BINS;
+            double S = 0;
+            for (unsigned j = 0; j < GM_DSMC_BINS; j++)
+                S += (double)bc[j] * edge[j];
+            rep->S[k] = S;
+            rep->S_dirty[k] = 0;
+        }
+    }
     for (size_t c = 0; c < rep->n_cls; c++) {
         const gm_dsmc_class *cl = &rep->cls[c];
-        sum += cl->weight * (rep->vmax[cl->k] + rep->vmax[cl->i]);
+        rep->vsum[c] = rep->vmax[cl->k] + rep->vmax[cl->i];
+        if (!rep->binned)
+            sum += cl->weight * rep->vsum[c];
+        else if (cl->self) /* sum over pairs of U_a + U_b */
+            sum += cl->per_pair * (double)(cl->n_a - 1) * rep->S[cl->k];
+        else
+            sum +=
+                cl->per_pair * ((double)cl->n_b * rep->S[cl->k] + (double)cl->n_a * rep->S[cl->i]);
         rep->cum[c] = sum;
+        rep->hot[c].cum = sum;
+        rep->hot[c].vsum = rep->vsum[c];
     }
     rep->rate = sum;
     rep->dirty = 0;
-}
-
-/* The class whose share of the cumulative table holds x in [0, rate). */
-static size_t pick_class(const gm_dsmc_replica *rep, double x)
-{
-    size_t lo = 0, hi = rep->n_cls - 1;
-    while (lo < hi) {
-        size_t mid = lo + (hi - lo) / 2;
-        if (rep->cum[mid] > x)
-            hi = mid;
-        else
-            lo = mid + 1;
-    }
-    return lo;
 }
 
 int gm_dsmc_replica_init(gm_dsmc_replica *rep, const double *T_tr0, const double *T_rot0,
@@ -413,21 +678,37 @@ int gm_dsmc_replica_init(gm_dsmc_replica *rep, const double *T_tr0, const double
         memset(rep->st[a].R, 0, sizeof rep->st[a].R);
         rep->st[a].t = rep->st[a].pad = 0.0;
     }
-    rep->time = 0;
+    rep->time = rep->t0 = 0;
+    rep->P = 1;
+    rep->target = -1;
+    rep->armed = 0;
+    rep->has_next = 0;
     rep->collisions = rep->candidates = rep->since_rescan = 0;
     rescan(rep);
     return GM_OK;
 }
 
-/* Brings particle a's displacement up to the time t. */
-static inline void catch_up(gm_dsmc_replica *rep, size_t a, double t)
+/* ---- the candidate clock ---- */
+
+/* Folds at most this much of -log P into t0: P stays far from underflow
+ * and its rounding (1e-16 relative a factor) negligible. */
+#define GM_DSMC_CLOCK_CAP 200.0
+
+/* The time of the last candidate becomes the clock's origin. */
+static inline void clock_fold(gm_dsmc_replica *rep)
 {
-    gm_state *s = &rep->st[a];
-    double dt = t - s->t;
-    for (int c = 0; c < 3; c++)
-        s->R[c] += rep->v[a].c[c] * dt;
-    s->t = t;
+    if (rep->P < 1)
+        rep->time = rep->t0 - log(rep->P) * rep->inv_rate;
+    rep->t0 = rep->time;
+    rep->P = 1;
+    rep->armed = 0;
 }
+
+/* The candidate clock of the burst loops: candidates are a Poisson process
+ * of rate rep->rate, their waiting times the exponentials -log(u) / rate,
+ * summed through the product P of the u (one logarithm per collision
+ * instead of one per candidate, the same process); the target t is passed
+ * when P <= thr = exp(-rate (t - t0)). */
 
 /* Raises species k's vmax if particle a now moves faster. */
 static inline void raise_vmax(gm_dsmc_replica *rep, size_t k, size_t a)
@@ -440,64 +721,385 @@ static inline void raise_vmax(gm_dsmc_replica *rep, size_t k, size_t a)
     }
 }
 
-int gm_dsmc_replica_advance(gm_dsmc_replica *rep, double t, uint64_t max_candidates)
+/* A uniform integer in [0, n) from the 32 random bits x, without bias
+ * (Lemire's multiply-and-reject; the rare rejected x are replaced by
+ * fresh bits of rng).  n < 2^32 (particle counts are far below). */
+static inline uint32_t below32(gm_rng *rng, uint32_t x, uint32_t n)
 {
-    gm_rng *rng = &rep->rng;
-    for (uint64_t done = 0; done < max_candidates; done++) {
-        /* bounds change only here, before a candidate is drawn, so that its
-         * class and its acceptance use the same majorant */
-        if (rep->since_rescan >= rep->rescan_every) {
-            rep->since_rescan = 0;
-            rescan(rep);
+    uint64_t m = (uint64_t)x * n;
+    uint32_t low = (uint32_t)m;
+    if (low < n) {
+        uint32_t threshold = (0u - n) % n;
+        while (low < threshold) {
+            m = (uint64_t)(uint32_t)(gm_rng_next(rng) >> 32) * n;
+            low = (uint32_t)m;
         }
-        if (rep->dirty)
-            rebuild(rep);
-        if (!(rep->rate > 0)) {
-            rep->time = t; /* nothing moves relative to anything: free flight */
-            return 0;
-        }
-        /* The process is memoryless: a wait that overshoots t is dropped and
-         * the next call draws afresh from t. */
-        double dt = -log(gm_rng_uniform_pos(rng)) / rep->rate;
-        if (rep->time + dt >= t) {
-            rep->time = t;
-            return 0;
-        }
-        rep->time += dt;
-        rep->candidates++;
-        rep->since_rescan++;
+    }
+    return (uint32_t)(m >> 32);
+}
 
-        const gm_dsmc_class *cl =
-            &rep->cls[rep->n_cls == 1 ? 0 : pick_class(rep, gm_rng_uniform(rng) * rep->rate)];
-        size_t ia = (size_t)gm_rng_below(rng, cl->n_a), ib;
-        if (cl->self) {
-            ib = (size_t)gm_rng_below(rng, cl->n_a - 1);
-            ib += ib >= ia;
-        } else {
-            ib = (size_t)gm_rng_below(rng, cl->n_b);
+/* The class whose share of the cumulative table holds x: a branch-free
+ * count for the few classes of most mixtures, else the bisection. */
+static inline size_t class_of(const gm_dsmc_hot *hot, size_t n_cls, double x)
+{
+    if (n_cls > 8) {
+        size_t lo = 0, hi = n_cls - 1;
+        while (lo < hi) {
+            size_t mid = lo + (hi - lo) / 2;
+            if (hot[mid].cum > x)
+                hi = mid;
+            else
+                lo = mid + 1;
         }
-        size_t a = cl->base_a + ia, b = cl->base_b + ib;
-        const double *va = rep->v[a].c, *vb = rep->v[b].c;
+        return lo;
+    }
+    size_t c = 0;
+    for (size_t j = 0; j + 1 < n_cls; j++)
+        c += x >= hot[j].cum;
+    return c;
+}
+
+/* A pair of class h drawn uniformly: both particles from the two halves of
+ * one 64-bit draw, without a branch on the kind of pair. */
+static inline void draw_pair(gm_rng *rng, const gm_dsmc_hot *h, size_t *a, size_t *b)
+{
+    uint64_t x = gm_rng_next(rng);
+    uint32_t ia = below32(rng, (uint32_t)x, h->n_a);
+    uint32_t ib = below32(rng, (uint32_t)(x >> 32), h->n_b);
+    ib += h->adj & (uint32_t) - (ib >= ia);
+    *a = h->base_a + (size_t)ia;
+    *b = h->base_b + (size_t)ib;
+}
+
+/* The species majorant's inner loop: candidates at a fixed majorant table,
+ * with the generator, the clock and the next candidate in registers.  Each
+ * candidate's pair is drawn one candidate ahead of its use, so that its
+ * velocities (and state, used when it collides) arrive from memory
+ * meanwhile; its class comes from its own uniform, re-decided against the
+ * current table on entry (the table may have changed since: the pair is
+ * then drawn again if the class did), which keeps the draw exact.  Leaves
+ * when t is reached (returns 0), the bounds changed (a collision raised a
+ * vmax), a rescan is due, or the budget is spent (returns 1); *used counts
+ * the loop's turns. */
+static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64_t *used)
+{
+    gm_rng rng = rep->rng;
+    const gm_dsmc_class *cls = rep->cls;
+    const size_t n_cls = rep->n_cls;
+    const gm_dsmc_hot *hot = rep->hot;
+    const double rate = rep->rate, inv_rate = rep->inv_rate;
+    gm_vec3 *v = rep->v;
+    gm_state *st = rep->st;
+    double P = rep->P, thr = rep->thr, t0 = rep->t0;
+    int capped = rep->capped, armed = 1;
+
+    /* the pending candidate */
+    double nu;
+    size_t nc, na, nb;
+    if (rep->has_next) {
+        nu = rep->next_u[0];
+        nc = class_of(hot, n_cls, nu * rate);
+        na = rep->next_a[0];
+        nb = rep->next_b[0];
+        if (nc != rep->next_c[0])
+            draw_pair(&rng, &hot[nc], &na, &nb);
+    } else {
+        nu = gm_rng_uniform(&rng);
+        nc = class_of(hot, n_cls, nu * rate);
+        draw_pair(&rng, &hot[nc], &na, &nb);
+    }
+
+    uint64_t room = rep->rescan_every - rep->since_rescan;
+    int status = 1;
+    if (budget > room)
+        budget = room;
+    uint64_t left = budget;
+    while (left > 0) {
+        left--;
+        P *= gm_rng_uniform_pos(&rng);
+        if (P <= thr) {
+            double at = t0 - log(P) * inv_rate;
+            P = 1;
+            if (!capped || at >= t) {
+                /* memoryless: the wait that overshoots t is dropped */
+                t0 = t;
+                status = 0;
+                armed = 0;
+                break;
+            }
+            t0 = at; /* folded: -log P stays below the cap */
+            double x = rate * (t - t0);
+            capped = !(x <= GM_DSMC_CLOCK_CAP);
+            thr = exp(-(capped ? GM_DSMC_CLOCK_CAP : x));
+        }
+        size_t cc = nc, a = na, b = nb;
+        double bound = hot[cc].vsum;
+        /* the next candidate, requested from memory now */
+        nu = gm_rng_uniform(&rng);
+        nc = n_cls == 1 ? 0 : class_of(hot, n_cls, nu * rate);
+        draw_pair(&rng, &hot[nc], &na, &nb);
+        __builtin_prefetch(v[na].c);
+        __builtin_prefetch(v[nb].c);
+        __builtin_prefetch(&st[na]);
+        __builtin_prefetch(&st[nb]);
+
+        const double *va = v[a].c, *vb = v[b].c;
         double u[3] = {va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]};
         double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-        double bound = (rep->vmax[cl->k] + rep->vmax[cl->i]) * gm_rng_uniform(rng);
+        bound *= gm_rng_uniform(&rng);
         if (!(bound * bound < u2))
             continue; /* rejected: a pseudo-event of the majorant */
 
         rep->collisions++;
-        catch_up(rep, a, rep->time);
+        const gm_dsmc_class *cl = &cls[cc];
+        double now = t0 - log(P) * inv_rate;
+        gm_state *sa = &st[a], *sb = &st[b];
+        double dt = now - sa->t;
+        for (int c = 0; c < 3; c++)
+            sa->R[c] += v[a].c[c] * dt;
+        sa->t = now;
         double e[3];
-        gm_dsmc_sample_contact(rng, u, e);
+        sample_contact(&rng, u, e);
         if (cl->one_sided) {
-            gm_dsmc_collide(&cl->pair, e, rep->v[a].c, rep->st[a].w, rep->v[b].c, rep->st[b].w, 0);
+            collide(&cl->pair, e, v[a].c, sa->w, v[b].c, sb->w, 0);
         } else {
-            catch_up(rep, b, rep->time);
-            gm_dsmc_collide(&cl->pair, e, rep->v[a].c, rep->st[a].w, rep->v[b].c, rep->st[b].w, 1);
+            dt = now - sb->t;
+            for (int c = 0; c < 3; c++)
+                sb->R[c] += v[b].c[c] * dt;
+            sb->t = now;
+            collide(&cl->pair, e, v[a].c, sa->w, v[b].c, sb->w, 1);
             raise_vmax(rep, cl->i, b);
         }
         raise_vmax(rep, cl->k, a);
+        if (rep->dirty) {
+            /* the clock folds at this collision's time */
+            t0 = now;
+            P = 1;
+            armed = 0;
+            break;
+        }
+    }
+    rep->rng = rng;
+    rep->time = P < 1 ? t0 - log(P) * inv_rate : t0;
+    rep->t0 = t0;
+    rep->P = P;
+    rep->thr = thr;
+    rep->capped = capped;
+    rep->armed = armed;
+    rep->has_next = 1;
+    rep->next_u[0] = nu;
+    rep->next_c[0] = nc;
+    rep->next_a[0] = na;
+    rep->next_b[0] = nb;
+    uint64_t turns = budget - left, cand = turns - (status == 0);
+    rep->candidates += cand;
+    rep->since_rescan += cand;
+    *used += turns;
+    return status;
+}
+
+/* The species majorant: pairs uniform within a class, bound vmax_k + vmax_i. */
+static int advance_species(gm_dsmc_replica *rep, double t, uint64_t max_candidates)
+{
+    uint64_t done = 0;
+    while (done < max_candidates) {
+        /* bounds change only here, between bursts, so that a candidate's
+         * class and its acceptance use the same majorant */
+        if (rep->since_rescan >= rep->rescan_every) {
+            clock_fold(rep);
+            rep->since_rescan = 0;
+            rescan(rep);
+        }
+        if (rep->dirty) {
+            clock_fold(rep); /* the candidates so far at the old rate */
+            rebuild(rep);
+            rep->inv_rate = 1.0 / rep->rate;
+        }
+        if (!(rep->rate > 0)) {
+            rep->time = rep->t0 = t; /* nothing moves relative to anything: free flight */
+            rep->P = 1;
+            return 0;
+        }
+        if (!rep->armed) {
+            double x = rep->rate * (t - rep->t0);
+            rep->capped = !(x <= GM_DSMC_CLOCK_CAP);
+            rep->thr = exp(-(rep->capped ? GM_DSMC_CLOCK_CAP : x));
+            rep->armed = 1;
+        }
+        if (species_burst(rep, t, max_candidates - done, &done) == 0)
+            return 0;
     }
     return 1;
+}
+
+/* The binned majorant's inner loop, with the generator and the clock in
+ * registers.  A collision that moves a particle to another bin (or raises
+ * a top bound) changes the class rates: the clock then restarts at the
+ * collision's time with the new total rate (memoryless, no logarithm), so
+ * the loop goes on without leaving.  Leaves when t is reached (returns 0),
+ * a relayout is due, the rate vanished, or the budget is spent (returns 1). */
+static int binned_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64_t *used)
+{
+    gm_rng rng = rep->rng;
+    const gm_dsmc_class *cls = rep->cls;
+    const size_t n_cls = rep->n_cls;
+    const double *S = rep->S;
+    double rate = rep->rate, inv_rate = rep->inv_rate;
+    gm_vec3 *v = rep->v;
+    gm_state *st = rep->st;
+    double P = rep->P, thr = rep->thr, t0 = rep->t0;
+    int capped = rep->capped, armed = 1;
+
+    uint64_t room = rep->rescan_every - rep->since_rescan;
+    uint64_t turns = 0, cand = 0;
+    int status = 1;
+    if (budget > room)
+        budget = room;
+    while (turns < budget) {
+        turns++;
+        P *= gm_rng_uniform_pos(&rng);
+        if (P <= thr) {
+            double at = t0 - log(P) * inv_rate;
+            P = 1;
+            if (!capped || at >= t) {
+                /* memoryless: the wait that overshoots t is dropped */
+                t0 = t;
+                status = 0;
+                armed = 0;
+                break;
+            }
+            t0 = at; /* folded: -log P stays below the cap */
+            double x = rate * (t - t0);
+            capped = !(x <= GM_DSMC_CLOCK_CAP);
+            thr = exp(-(capped ? GM_DSMC_CLOCK_CAP : x));
+        }
+        cand++;
+        const gm_dsmc_class *cl =
+            &cls[n_cls == 1 ? 0 : class_of(rep->hot, n_cls, gm_rng_uniform(&rng) * rate)];
+        size_t a, b;
+        if (cl->self) {
+            a = pick_weighted(rep, cl->k, &rng);
+            b = cl->base_a + (size_t)gm_rng_below(&rng, cl->n_a - 1);
+            b += b >= a;
+        } else {
+            double wa = (double)cl->n_b * S[cl->k], wb = (double)cl->n_a * S[cl->i];
+            if (gm_rng_uniform(&rng) * (wa + wb) < wa) {
+                a = pick_weighted(rep, cl->k, &rng);
+                b = cl->base_b + (size_t)gm_rng_below(&rng, cl->n_b);
+            } else {
+                a = cl->base_a + (size_t)gm_rng_below(&rng, cl->n_a);
+                b = pick_weighted(rep, cl->i, &rng);
+            }
+        }
+        const double *va = v[a].c, *vb = v[b].c;
+        double u[3] = {va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]};
+        double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+        /* the bounds from the speeds just read (the bin a particle is filed
+         * in is always the bin of its speed): no load of bin[] */
+        double U = rep->edge[cl->k * GM_DSMC_BINS + speed_bin(rep, cl->k, speed2(rep, a))] +
+                   rep->edge[cl->i * GM_DSMC_BINS + speed_bin(rep, cl->i, speed2(rep, b))];
+        double bound = U * gm_rng_uniform(&rng);
+        if (!(bound * bound < u2))
+            continue; /* rejected: a pseudo-event of the majorant */
+
+        rep->collisions++;
+        double now = t0 - log(P) * inv_rate;
+        gm_state *sa = &st[a], *sb = &st[b];
+        double dt = now - sa->t;
+        for (int c = 0; c < 3; c++)
+            sa->R[c] += v[a].c[c] * dt;
+        sa->t = now;
+        double e[3];
+        sample_contact(&rng, u, e);
+        if (cl->one_sided) {
+            collide(&cl->pair, e, v[a].c, sa->w, v[b].c, sb->w, 0);
+        } else {
+            dt = now - sb->t;
+            for (int c = 0; c < 3; c++)
+                sb->R[c] += v[b].c[c] * dt;
+            sb->t = now;
+            collide(&cl->pair, e, v[a].c, sa->w, v[b].c, sb->w, 1);
+            rebin(rep, cl->i, b);
+        }
+        rebin(rep, cl->k, a);
+        if (rep->dirty) {
+            /* new rates from now on: the clock restarts at this collision */
+            t0 = now;
+            P = 1;
+            rebuild(rep);
+            rate = rep->rate;
+            if (!(rate > 0)) {
+                armed = 0;
+                break;
+            }
+            inv_rate = 1.0 / rate;
+            double x = rate * (t - t0);
+            capped = !(x <= GM_DSMC_CLOCK_CAP);
+            thr = exp(-(capped ? GM_DSMC_CLOCK_CAP : x));
+        }
+    }
+    rep->rng = rng;
+    rep->time = P < 1 ? t0 - log(P) * inv_rate : t0;
+    rep->t0 = t0;
+    rep->P = P;
+    rep->thr = thr;
+    rep->capped = capped;
+    rep->armed = armed;
+    rep->inv_rate = inv_rate;
+    rep->candidates += cand;
+    rep->since_rescan += cand;
+    *used += turns;
+    return status;
+}
+
+/* The binned majorant: a candidate pair of a class is drawn with
+ * probability proportional to U_a + U_b (one side by its bound, the other
+ * uniformly, the side chosen by its share N_i S_k : N_k S_i; a self pair
+ * takes the other particle uniformly among the N-1) and accepted with
+ * probability |v_a - v_b| / (U_a + U_b), which is <= 1 as |v_a - v_b| <=
+ * |v_a| + |v_b|.  The candidate rate of a class is per_pair x the sum of
+ * U_a + U_b over its pairs, so accepted pairs collide at exactly
+ * per_pair |v_a - v_b|, as with the species majorant, with 3-4 times fewer
+ * candidates. */
+static int advance_binned(gm_dsmc_replica *rep, double t, uint64_t max_candidates)
+{
+    uint64_t done = 0;
+    while (done < max_candidates) {
+        if (rep->since_rescan >= rep->rescan_every) {
+            clock_fold(rep);
+            rep->since_rescan = 0;
+            rescan(rep);
+        }
+        if (rep->dirty) {
+            clock_fold(rep); /* the candidates so far at the old rate */
+            rebuild(rep);
+            rep->inv_rate = 1.0 / rep->rate;
+        }
+        if (!(rep->rate > 0)) {
+            rep->time = rep->t0 = t; /* nothing moves relative to anything: free flight */
+            rep->P = 1;
+            return 0;
+        }
+        if (!rep->armed) {
+            double x = rep->rate * (t - rep->t0);
+            rep->capped = !(x <= GM_DSMC_CLOCK_CAP);
+            rep->thr = exp(-(rep->capped ? GM_DSMC_CLOCK_CAP : x));
+            rep->armed = 1;
+        }
+        if (binned_burst(rep, t, max_candidates - done, &done) == 0)
+            return 0;
+    }
+    return 1;
+}
+
+int gm_dsmc_replica_advance(gm_dsmc_replica *rep, double t, uint64_t max_candidates)
+{
+    if (t != rep->target) {
+        clock_fold(rep);
+        rep->target = t;
+    }
+    return rep->binned ? advance_binned(rep, t, max_candidates)
+                       : advance_species(rep, t, max_candidates);
 }
 
 double gm_dsmc_replica_time(const gm_dsmc_replica *rep) { return rep->time; }
@@ -611,7 +1213,8 @@ typedef struct gm_run {
     const gm_dsmc_params *p;
     const size_t *counts;
     const gm_time_slot *slots;
-    double *store; /* [r][4][n][n_times] */
+    size_t first, end; /* the replicas of this part */
+    double *store;     /* [r - first][4][n][n_times] */
     uint64_t *collisions, *candidates;
     atomic_size_t next_replica;
     atomic_size_t replicas_done;
@@ -643,7 +1246,8 @@ static int run_replica(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *er
     int status = gm_dsmc_replica_init(rep, p->T_tr0, p->T_rot0, p->seed, r, err);
     if (status != GM_OK)
         return status;
-    double *out = run->store + r * 4 * n * nt;
+    size_t at = r - run->first;
+    double *out = run->store + at * 4 * n * nt;
     double *obs = malloc(4 * n * sizeof *obs);
     if (obs == NULL)
         return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the observables");
@@ -675,8 +1279,8 @@ static int run_replica(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *er
     free(obs);
     uint64_t c = gm_dsmc_replica_collisions(rep);
     atomic_fetch_add(&run->collisions_done, c - reported);
-    run->collisions[r] = c;
-    run->candidates[r] = gm_dsmc_replica_candidates(rep);
+    run->collisions[at] = c;
+    run->candidates[at] = gm_dsmc_replica_candidates(rep);
     return GM_OK;
 }
 
@@ -685,7 +1289,7 @@ static void *run_worker(void *arg)
     gm_run *run = arg;
     gm_error err;
     gm_error_clear(&err);
-    gm_dsmc_replica *rep = gm_dsmc_replica_alloc(run->p->mix, run->counts);
+    gm_dsmc_replica *rep = gm_dsmc_replica_alloc_with(run->p->mix, run->counts, run->p->majorant);
     if (rep == NULL) {
         gm_fail(&err, GM_ENOMEM, -1, "", "out of memory for %zu simulated particles",
                 run->p->particles);
@@ -693,7 +1297,7 @@ static void *run_worker(void *arg)
     }
     while (rep != NULL && !atomic_load(&run->stop)) {
         size_t r = atomic_fetch_add(&run->next_replica, 1);
-        if (r >= run->p->replicas)
+        if (r >= run->end)
             break;
         if (run_replica(run, rep, r, &err) != GM_OK) {
             run_fail(run, &err);
@@ -761,10 +1365,10 @@ static int alloc_result(gm_dsmc_result *res, size_t n, size_t nt, gm_error *err)
 }
 
 /* Means and standard errors over the replicas, in replica order. */
-static void reduce(const gm_run *run, gm_dsmc_result *res)
+static void reduce(const gm_dsmc_params *p, const double *store, gm_dsmc_result *res)
 {
-    const gm_mixture *mix = run->p->mix;
-    size_t n = mix->n, nt = run->p->n_times, R = run->p->replicas;
+    const gm_mixture *mix = p->mix;
+    size_t n = mix->n, nt = p->n_times, R = p->replicas;
     double *mean[4] = {res->T_tr, res->T_rot, res->msd, res->vacf};
     double *sem[4] = {res->T_tr_err, res->T_rot_err, res->msd_err, res->vacf_err};
     for (size_t q = 0; q < 4; q++) {
@@ -773,10 +1377,10 @@ static void reduce(const gm_run *run, gm_dsmc_result *res)
                 size_t at = (q * n + k) * nt + j;
                 double sum = 0;
                 for (size_t r = 0; r < R; r++)
-                    sum += run->store[r * 4 * n * nt + at];
+                    sum += store[r * 4 * n * nt + at];
                 double m = sum / (double)R, ss = 0;
                 for (size_t r = 0; r < R; r++) {
-                    double d = run->store[r * 4 * n * nt + at] - m;
+                    double d = store[r * 4 * n * nt + at] - m;
                     ss += d * d;
                 }
                 int absent = q == 1 && !mix->rotates[k];
@@ -795,7 +1399,7 @@ static size_t online_processors(void)
 }
 
 /* Waits for every worker, calling the progress callback in between. */
-static void wait_workers(gm_run *run, size_t threads, double started, double estimate)
+static void wait_workers(gm_run *run, size_t threads, double started, double estimate, size_t count)
 {
     const gm_dsmc_params *p = run->p;
     double interval = p->progress_interval > 0 ? p->progress_interval : 1.0;
@@ -815,7 +1419,7 @@ static void wait_workers(gm_run *run, size_t threads, double started, double est
         if (run->workers_done >= threads)
             break;
         pthread_mutex_unlock(&run->lock);
-        gm_dsmc_progress pr = {.replicas = p->replicas,
+        gm_dsmc_progress pr = {.replicas = count,
                                .replicas_done = atomic_load(&run->replicas_done),
                                .collisions = atomic_load(&run->collisions_done),
                                .estimated_collisions = estimate,
@@ -831,45 +1435,36 @@ static void wait_workers(gm_run *run, size_t threads, double started, double est
     pthread_mutex_unlock(&run->lock);
 }
 
-int gm_dsmc_run(const gm_dsmc_params *p, gm_dsmc_result *res, gm_error *err)
+/* Runs replicas [first, first + count) of the run p into store, collisions
+ * and candidates (length count each, replica first at index 0).  threads
+ * used goes to *used. */
+static int run_part(const gm_dsmc_params *p, const size_t *counts, size_t first, size_t count,
+                    double *store, uint64_t *collisions, uint64_t *candidates, size_t *used,
+                    gm_error *err)
 {
-    memset(res, 0, sizeof *res);
-    int status = check_params(p, err);
-    if (status != GM_OK)
-        return status;
-    const gm_mixture *mix = p->mix;
-    size_t n = mix->n, nt = p->n_times, R = p->replicas;
-    status = alloc_result(res, n, nt, err);
-    if (status != GM_OK)
-        return status;
-    status = gm_dsmc_layout(mix, p->particles, res->counts, err);
-    if (status != GM_OK) {
-        gm_dsmc_result_free(res);
-        return status;
-    }
-
+    size_t nt = p->n_times;
+    *used = 0;
+    if (count == 0)
+        return GM_OK;
     gm_run run;
     memset(&run, 0, sizeof run);
     run.p = p;
-    run.counts = res->counts;
+    run.counts = counts;
+    run.first = first;
+    run.end = first + count;
     gm_time_slot *slots = malloc(nt * sizeof *slots);
-    run.store = malloc(4 * R * n * nt * sizeof *run.store);
-    run.collisions = calloc(2 * R, sizeof *run.collisions);
-    if (slots == NULL || run.store == NULL || run.collisions == NULL) {
-        free(slots);
-        free(run.store);
-        free(run.collisions);
-        gm_dsmc_result_free(res);
+    if (slots == NULL)
         return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the simulation");
-    }
-    run.candidates = run.collisions + R;
+    run.store = store;
+    run.collisions = collisions;
+    run.candidates = candidates;
     for (size_t j = 0; j < nt; j++) {
         slots[j].t = p->times[j];
         slots[j].j = j;
     }
     qsort(slots, nt, sizeof *slots, time_slot_cmp);
     run.slots = slots;
-    atomic_init(&run.next_replica, 0);
+    atomic_init(&run.next_replica, first);
     atomic_init(&run.replicas_done, 0);
     atomic_init(&run.collisions_done, 0);
     atomic_init(&run.stop, 0);
@@ -878,10 +1473,10 @@ int gm_dsmc_run(const gm_dsmc_params *p, gm_dsmc_result *res, gm_error *err)
     gm_error_clear(&run.err);
 
     size_t threads = p->threads > 0 ? p->threads : online_processors();
-    if (threads > R)
-        threads = R;
-    double estimate = (double)R * gm_dsmc_estimate_collisions(mix, res->counts, p->T_tr0, p->T_rot0,
-                                                              slots[nt - 1].t);
+    if (threads > count)
+        threads = count;
+    double estimate = (double)count * gm_dsmc_estimate_collisions(p->mix, counts, p->T_tr0,
+                                                                  p->T_rot0, slots[nt - 1].t);
     double started = gm_clock_seconds();
     pthread_t *tids = malloc(threads * sizeof *tids);
     size_t started_threads = 0;
@@ -893,34 +1488,96 @@ int gm_dsmc_run(const gm_dsmc_params *p, gm_dsmc_result *res, gm_error *err)
     if (started_threads == 0) {
         run_worker(&run); /* no thread could start: run here */
     } else {
-        wait_workers(&run, started_threads, started, estimate);
+        wait_workers(&run, started_threads, started, estimate, count);
         for (size_t w = 0; w < started_threads; w++)
             pthread_join(tids[w], NULL);
     }
     free(tids);
-
-    status = run.status;
-    if (status == GM_OK) {
-        reduce(&run, res);
-        res->replicas = R;
-        res->particles = 0;
-        for (size_t k = 0; k < n; k++)
-            res->particles += res->counts[k];
-        for (size_t r = 0; r < R; r++) {
-            res->collisions += run.collisions[r];
-            res->candidates += run.candidates[r];
-        }
-        res->threads = started_threads > 0 ? started_threads : 1;
-        res->seconds = gm_clock_seconds() - started;
-    } else if (err != NULL) {
+    int status = run.status;
+    if (status != GM_OK && err != NULL)
         *err = run.err;
-    }
+    *used = started_threads > 0 ? started_threads : 1;
     pthread_cond_destroy(&run.finished);
     pthread_mutex_destroy(&run.lock);
     free(slots);
-    free(run.store);
-    free(run.collisions);
+    return status;
+}
+
+size_t gm_dsmc_replica_values(const gm_dsmc_params *p) { return 4 * p->mix->n * p->n_times; }
+
+int gm_dsmc_run_part(const gm_dsmc_params *p, size_t first, size_t count, double *store,
+                     uint64_t *collisions, uint64_t *candidates, size_t *threads, gm_error *err)
+{
+    int status = check_params(p, err);
     if (status != GM_OK)
+        return status;
+    if (first > p->replicas || count > p->replicas - first)
+        return gm_fail(err, GM_EINVAL, -1, "replicas", "replicas %zu..%zu are not in the run",
+                       first, first + count);
+    size_t *counts = malloc(p->mix->n * sizeof *counts);
+    if (counts == NULL)
+        return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the simulation");
+    status = gm_dsmc_layout(p->mix, p->particles, counts, err);
+    size_t used = 0;
+    if (status == GM_OK)
+        status = run_part(p, counts, first, count, store, collisions, candidates, &used, err);
+    free(counts);
+    if (threads != NULL)
+        *threads = used;
+    return status;
+}
+
+int gm_dsmc_reduce(const gm_dsmc_params *p, const double *store, const uint64_t *collisions,
+                   const uint64_t *candidates, gm_dsmc_result *res, gm_error *err)
+{
+    memset(res, 0, sizeof *res);
+    int status = check_params(p, err);
+    if (status != GM_OK)
+        return status;
+    size_t n = p->mix->n, nt = p->n_times, R = p->replicas;
+    status = alloc_result(res, n, nt, err);
+    if (status == GM_OK)
+        status = gm_dsmc_layout(p->mix, p->particles, res->counts, err);
+    if (status != GM_OK) {
         gm_dsmc_result_free(res);
+        return status;
+    }
+    reduce(p, store, res);
+    res->replicas = R;
+    res->particles = 0;
+    for (size_t k = 0; k < n; k++)
+        res->particles += res->counts[k];
+    for (size_t r = 0; r < R; r++) {
+        res->collisions += collisions[r];
+        res->candidates += candidates[r];
+    }
+    return GM_OK;
+}
+
+int gm_dsmc_run(const gm_dsmc_params *p, gm_dsmc_result *res, gm_error *err)
+{
+    memset(res, 0, sizeof *res);
+    int status = check_params(p, err);
+    if (status != GM_OK)
+        return status;
+    size_t R = p->replicas;
+    double *store = malloc(R * gm_dsmc_replica_values(p) * sizeof *store);
+    uint64_t *tally = calloc(2 * R, sizeof *tally);
+    if (store == NULL || tally == NULL) {
+        free(store);
+        free(tally);
+        return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the simulation");
+    }
+    double started = gm_clock_seconds();
+    size_t threads = 0;
+    status = gm_dsmc_run_part(p, 0, R, store, tally, tally + R, &threads, err);
+    if (status == GM_OK)
+        status = gm_dsmc_reduce(p, store, tally, tally + R, res, err);
+    if (status == GM_OK) {
+        res->threads = threads;
+        res->seconds = gm_clock_seconds() - started;
+    }
+    free(store);
+    free(tally);
     return status;
 }

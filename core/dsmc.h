@@ -100,6 +100,20 @@ void gm_dsmc_sample_contact(gm_rng *rng, const double u[3], double e[3]);
 
 typedef struct gm_dsmc_replica gm_dsmc_replica;
 
+/* How candidate pairs are drawn (both exact; the numbers differ, the
+ * statistics do not):
+ *   SPECIES  (default) pairs uniform within a species pair, accepted with
+ *            |v_a - v_b| / (vmax_k + vmax_i): 15-25 % of candidates collide;
+ *   BINNED   pairs in proportion to U_a + U_b, U the upper edge of the
+ *            particle's speed bin (half octaves), accepted with
+ *            |v_a - v_b| / (U_a + U_b): 60-70 % collide.  3-4 times fewer
+ *            candidates, but each costs more (the bins are kept up to date
+ *            after every collision, and a weighted draw reads one more
+ *            array), and on the machines measured (bench/DSMC.md) it is
+ *            10-40 % slower per collision; kept for machines with slower
+ *            memory and as the check that two schemes agree. */
+typedef enum { GM_DSMC_MAJORANT_SPECIES = 0, GM_DSMC_MAJORANT_BINNED = 1 } gm_dsmc_majorant;
+
 /* How many of `particles` simulated particles each species gets (counts,
  * length mix->n): hosts in proportion to density (largest remainders),
  * each tracer species particles / n.  GM_EINVAL (species named) when a host
@@ -110,6 +124,9 @@ int gm_dsmc_layout(const gm_mixture *mix, size_t particles, size_t *counts, gm_e
  * outlive the replica) with counts[k] particles of species k (as from
  * gm_dsmc_layout).  NULL when memory runs out or a count is invalid. */
 gm_dsmc_replica *gm_dsmc_replica_alloc(const gm_mixture *mix, const size_t *counts);
+/* The same with the majorant chosen (gm_dsmc_replica_alloc: SPECIES). */
+gm_dsmc_replica *gm_dsmc_replica_alloc_with(const gm_mixture *mix, const size_t *counts,
+                                            gm_dsmc_majorant majorant);
 void gm_dsmc_replica_free(gm_dsmc_replica *rep);
 
 /* INITIALIZE: time 0, R = 0, velocities from Maxwellians at T_tr0[k] and
@@ -168,7 +185,8 @@ typedef struct gm_dsmc_params {
     double deadline;              /* gm_clock_seconds() past which GM_EBUDGET; 0: none */
     gm_dsmc_progress_fn progress; /* NULL: none */
     void *progress_ctx;
-    double progress_interval; /* seconds; <= 0: 1 */
+    double progress_interval;  /* seconds; <= 0: 1 */
+    gm_dsmc_majorant majorant; /* 0: SPECIES */
 } gm_dsmc_params;
 
 /* Results, row-major [k * n_times + j] in the caller's time order.  err
@@ -197,6 +215,30 @@ double gm_dsmc_estimate_collisions(const gm_mixture *mix, const size_t *counts, 
  * deadline passed or the progress callback stopped the run.  On failure res
  * is empty. */
 int gm_dsmc_run(const gm_dsmc_params *params, gm_dsmc_result *res, gm_error *err);
+
+/* The run in parts, for callers that spread the replicas over processes
+ * (MPI ranks): each part runs some replicas, the raw observables of all of
+ * them are brought together in replica order, and gm_dsmc_reduce makes of
+ * them exactly the result gm_dsmc_run gives (gm_dsmc_run is one part of
+ * every replica followed by the reduction).  A replica's numbers depend on
+ * (seed, replica index) only, and the reduction sums in replica order, so
+ * the bytes do not depend on how the replicas were spread.
+ *
+ * gm_dsmc_replica_values: doubles of raw observables per replica,
+ * 4 x species x times.
+ * gm_dsmc_run_part: runs replicas [first, first + count) of p (count may be
+ * 0) on p->threads threads (at most count), writing replica first + r at
+ * store + r * values, collisions[r] and candidates[r]; the threads used go
+ * to *threads (may be NULL).  Progress reports count this part's replicas.
+ * Errors as gm_dsmc_run.
+ * gm_dsmc_reduce: means and standard errors of all p->replicas replicas
+ * from store (replica order), summed collisions and candidates; threads and
+ * seconds of res are left 0 for the caller. */
+size_t gm_dsmc_replica_values(const gm_dsmc_params *p);
+int gm_dsmc_run_part(const gm_dsmc_params *p, size_t first, size_t count, double *store,
+                     uint64_t *collisions, uint64_t *candidates, size_t *threads, gm_error *err);
+int gm_dsmc_reduce(const gm_dsmc_params *p, const double *store, const uint64_t *collisions,
+                   const uint64_t *candidates, gm_dsmc_result *res, gm_error *err);
 
 /* Frees what res owns; an empty (zeroed) result is a no-op. */
 void gm_dsmc_result_free(gm_dsmc_result *res);
