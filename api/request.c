@@ -28,10 +28,20 @@ typedef struct gm_species_in {
 } gm_species_in;
 
 /* The whole request as read, before the scene is built. */
+/* One element of restitution.pairs, resolved to species indices. */
+typedef struct gm_pair_in {
+    size_t k, i;
+    double eps, beta; /* the defaults where the element leaves them out */
+    size_t index;     /* position in restitution.pairs, for messages */
+} gm_pair_in;
+
 typedef struct gm_input {
     gm_species_in *species; /* NULL when "species" is unusable */
     size_t n_species;
     double eps, beta;
+    gm_pair_in *pairs; /* restitution.pairs, malloc'ed; NULL when absent */
+    size_t n_pairs;
+    int model; /* gm_model; -1 when invalid */
     int pair_correlation, start, integrator; /* -1 when invalid */
     double tolerance;
     int has_tolerance;
@@ -41,8 +51,9 @@ typedef struct gm_input {
     int times_ok;
 } gm_input;
 
-static const char *const gm_top_fields[] = {"species", "restitution", "pair_correlation", "start",
-                                            "times",   "tolerance",   "integrator"};
+static const char *const gm_top_fields[] = {"species",   "restitution", "pair_correlation",
+                                            "start",     "times",       "tolerance",
+                                            "integrator", "model"};
 enum {
     TOP_SPECIES,
     TOP_RESTITUTION,
@@ -50,14 +61,17 @@ enum {
     TOP_START,
     TOP_TIMES,
     TOP_TOLERANCE,
-    TOP_INTEGRATOR
+    TOP_INTEGRATOR,
+    TOP_MODEL
 };
 
 static const char *const gm_species_fields[] = {"name",    "mass", "diameter", "density",
                                                 "inertia", "T_tr", "T_rot"};
 enum { SP_NAME, SP_MASS, SP_DIAMETER, SP_DENSITY, SP_INERTIA, SP_T_TR, SP_T_ROT };
 
-static const char *const gm_restitution_fields[] = {"normal", "tangential"};
+static const char *const gm_restitution_fields[] = {"normal", "tangential", "pairs"};
+static const char *const gm_pair_fields[] = {"species", "normal", "tangential"};
+static const char *const gm_model_names[] = {"paper", "extended"};
 static const char *const gm_grid_fields[] = {"from", "to", "points", "spacing"};
 enum { GRID_FROM, GRID_TO, GRID_POINTS, GRID_SPACING };
 
@@ -374,10 +388,154 @@ static void gm_parse_species(const cJSON *arr, gm_input *in, gm_problem *p)
 
 /* ---- the other top-level fields --------------------------------------- */
 
+/* Resolves one "species" entry of a pair (a name or an index) to an index;
+ * returns -1 after reporting why not. */
+static long gm_pair_member(const cJSON *item, const char *ptr, const gm_input *in, gm_problem *p)
+{
+    char name[GM_API_NAME_MAX + 1], b[48];
+    if (cJSON_IsNumber(item)) {
+        double x = item->valuedouble;
+        if (isfinite(x) && x == floor(x) && x >= 0 && x < (double)in->n_species)
+            return (long)x;
+        if (isfinite(x))
+            gm_fmt(x, b);
+        else
+            snprintf(b, sizeof b, "one outside the double range");
+        gm_problem_add(p, GM_PROBLEM_VALUE, ptr,
+                       "must be a species index from 0 to %zu or a species name, got %s",
+                       in->n_species - 1, b);
+        return -1;
+    }
+    if (!cJSON_IsString(item)) {
+        gm_problem_add(p, GM_PROBLEM_SHAPE, ptr,
+                       "must be a species name (a string) or index (an integer), got %s",
+                       gm_json_type_name(item));
+        return -1;
+    }
+    for (size_t k = 0; k < in->n_species; k++) {
+        gm_species_name(in, k, name, sizeof name);
+        if (strcmp(name, item->valuestring) == 0)
+            return (long)k;
+    }
+    size_t len = strlen(item->valuestring);
+    size_t shown = gm_utf8_prefix(item->valuestring, len, GM_QUOTE_MAX);
+    gm_problem_add(p, GM_PROBLEM_VALUE, ptr, "names no species: \"%.*s\"%s is not a name in /species",
+                   (int)shown, item->valuestring, shown < len ? "..." : "");
+    return -1;
+}
+
+/* Reads restitution.pairs: each element {"species": [a, b], "normal",
+ * "tangential"} (a, b names or indices; normal and tangential each default
+ * to the mixture-wide value), no unordered pair twice.  Needs the species
+ * (names) and the defaults read first. */
+static void gm_parse_pairs(const cJSON *arr, gm_input *in, int defaults_ok, gm_problem *p)
+{
+    const char *what = "an array of objects {\"species\": [a, b], \"normal\", \"tangential\"}";
+    if (!cJSON_IsArray(arr)) {
+        gm_problem_add(p, GM_PROBLEM_SHAPE, "/restitution/pairs", "must be %s, got %s", what,
+                       gm_json_type_name(arr));
+        return;
+    }
+    size_t n = (size_t)cJSON_GetArraySize(arr);
+    size_t most = in->species != NULL ? in->n_species * (in->n_species + 1) / 2
+                                      : (size_t)GM_MAX_SPECIES * (GM_MAX_SPECIES + 1) / 2;
+    if (n > most) {
+        gm_problem_add(p, GM_PROBLEM_VALUE, "/restitution/pairs",
+                       "may hold at most %zu pairs (every unordered pair of species once), got %zu",
+                       most, n);
+        return;
+    }
+    int store = in->species != NULL && defaults_ok && n > 0;
+    if (store) {
+        in->pairs = calloc(n, sizeof *in->pairs);
+        if (in->pairs == NULL) {
+            p->nomem = 1;
+            return;
+        }
+    }
+    size_t j = 0, before = gm_problem_count(p);
+    const cJSON *el;
+    cJSON_ArrayForEach (el, arr) {
+        char at[GM_PTR_SIZE], ptr[GM_PTR_SIZE];
+        snprintf(at, sizeof at, "/restitution/pairs/%zu", j);
+        j++;
+        if (!cJSON_IsObject(el)) {
+            gm_problem_add(p, GM_PROBLEM_SHAPE, at, "must be an object {\"species\": [a, b], "
+                                                    "\"normal\", \"tangential\"}, got %s",
+                           gm_json_type_name(el));
+            continue;
+        }
+        const cJSON *f[GM_COUNT(gm_pair_fields)];
+        gm_collect(el, at, gm_pair_fields, GM_COUNT(gm_pair_fields), f, p);
+        gm_pair_in pr = {0, 0, in->eps, in->beta, 0};
+        int ok = 1;
+        gm_join(ptr, sizeof ptr, at, "species");
+        if (f[0] == NULL) {
+            gm_missing(p, ptr, "an array of two species names or indices");
+            ok = 0;
+        } else if (!cJSON_IsArray(f[0]) || cJSON_GetArraySize(f[0]) != 2) {
+            gm_problem_add(p, GM_PROBLEM_SHAPE, ptr,
+                           "must be an array of two species names or indices, got %s",
+                           cJSON_IsArray(f[0]) ? "an array of another length"
+                                               : gm_json_type_name(f[0]));
+            ok = 0;
+        } else if (in->species != NULL) {
+            char mptr[GM_PTR_SIZE + 4];
+            snprintf(mptr, sizeof mptr, "%s/0", ptr);
+            long a = gm_pair_member(cJSON_GetArrayItem(f[0], 0), mptr, in, p);
+            snprintf(mptr, sizeof mptr, "%s/1", ptr);
+            long b = gm_pair_member(cJSON_GetArrayItem(f[0], 1), mptr, in, p);
+            ok = a >= 0 && b >= 0;
+            pr.k = ok ? (size_t)a : 0;
+            pr.i = ok ? (size_t)b : 0;
+        } else {
+            ok = 0;
+        }
+        gm_join(ptr, sizeof ptr, at, "normal");
+        if (f[1] != NULL && gm_json_number(f[1], ptr, "a number in [0, 1]", p, &pr.eps))
+            ok &= gm_check_range(pr.eps, 0, 1, "[0, 1]", ptr, p);
+        else if (f[1] != NULL)
+            ok = 0;
+        gm_join(ptr, sizeof ptr, at, "tangential");
+        if (f[2] != NULL && gm_json_number(f[2], ptr, "a number in [-1, 1]", p, &pr.beta))
+            ok &= gm_check_range(pr.beta, -1, 1, "[-1, 1]", ptr, p);
+        else if (f[2] != NULL)
+            ok = 0;
+        if (f[1] == NULL && f[2] == NULL && f[0] != NULL)
+            gm_problem_add(p, GM_PROBLEM_VALUE, at,
+                           "sets nothing: give \"normal\", \"tangential\" or both (unlisted "
+                           "pairs take the mixture-wide values)");
+        if (!ok || !store)
+            continue;
+        for (size_t e = 0; e < in->n_pairs; e++) {
+            const gm_pair_in *q = &in->pairs[e];
+            if ((q->k == pr.k && q->i == pr.i) || (q->k == pr.i && q->i == pr.k)) {
+                char a[GM_API_NAME_MAX + 1], b[GM_API_NAME_MAX + 1];
+                gm_species_name(in, pr.k, a, sizeof a);
+                gm_species_name(in, pr.i, b, sizeof b);
+                gm_join(ptr, sizeof ptr, at, "species");
+                gm_problem_add(p, GM_PROBLEM_VALUE, ptr,
+                               "the pair (\"%s\", \"%s\") is already set by "
+                               "/restitution/pairs/%zu%s; list each pair of species once",
+                               a, b, in->pairs[e].index,
+                               q->k == pr.k && q->i == pr.i ? "" : " (in the other order)");
+                ok = 0;
+                break;
+            }
+        }
+        if (ok) {
+            pr.index = j - 1;
+            in->pairs[in->n_pairs++] = pr;
+        }
+    }
+    if (gm_problem_count(p) != before)
+        in->n_pairs = 0;
+}
+
 static void gm_parse_restitution(const cJSON *obj, gm_input *in, gm_problem *p)
 {
-    const char *what =
-        "an object {\"normal\": a number in [0, 1], \"tangential\": a number in [-1, 1]}";
+    const char *what = "an object {\"normal\": a number in [0, 1], \"tangential\": a number in "
+                       "[-1, 1], \"pairs\": optional per-pair values}";
     if (obj == NULL) {
         gm_missing(p, "/restitution", what);
         return;
@@ -387,17 +545,31 @@ static void gm_parse_restitution(const cJSON *obj, gm_input *in, gm_problem *p)
                        gm_json_type_name(obj));
         return;
     }
-    const cJSON *f[2];
-    gm_collect(obj, "/restitution", gm_restitution_fields, 2, f, p);
-    if (f[0] == NULL)
-        gm_missing(p, "/restitution/normal", "a number in [0, 1] (the normal restitution)");
-    else if (gm_json_number(f[0], "/restitution/normal", "a number in [0, 1]", p, &in->eps))
-        gm_check_range(in->eps, 0, 1, "[0, 1]", "/restitution/normal", p);
-    if (f[1] == NULL)
+    const cJSON *f[GM_COUNT(gm_restitution_fields)];
+    gm_collect(obj, "/restitution", gm_restitution_fields, GM_COUNT(gm_restitution_fields), f, p);
+    int ok = 1;
+    if (f[0] == NULL) {
+        gm_missing(p, "/restitution/normal",
+                   "a number in [0, 1] (the normal restitution of every pair not in \"pairs\")");
+        ok = 0;
+    } else if (gm_json_number(f[0], "/restitution/normal", "a number in [0, 1]", p, &in->eps)) {
+        ok &= gm_check_range(in->eps, 0, 1, "[0, 1]", "/restitution/normal", p);
+    } else {
+        ok = 0;
+    }
+    if (f[1] == NULL) {
         gm_missing(p, "/restitution/tangential",
-                   "a number in [-1, 1] (the tangential restitution)");
-    else if (gm_json_number(f[1], "/restitution/tangential", "a number in [-1, 1]", p, &in->beta))
-        gm_check_range(in->beta, -1, 1, "[-1, 1]", "/restitution/tangential", p);
+                   "a number in [-1, 1] (the tangential restitution of every pair not in "
+                   "\"pairs\")");
+        ok = 0;
+    } else if (gm_json_number(f[1], "/restitution/tangential", "a number in [-1, 1]", p,
+                              &in->beta)) {
+        ok &= gm_check_range(in->beta, -1, 1, "[-1, 1]", "/restitution/tangential", p);
+    } else {
+        ok = 0;
+    }
+    if (f[2] != NULL)
+        gm_parse_pairs(f[2], in, ok, p);
 }
 
 /* Fills in->times from a grid object {from, to, points, spacing}.  The
@@ -651,6 +823,17 @@ static void gm_build(gm_request *req, gm_input *in, const gm_api_options *opts, 
         gm_problem_add(p, GM_PROBLEM_VALUE, "/restitution", "%s", err.message);
         return;
     }
+    for (size_t e = 0; e < in->n_pairs; e++) {
+        const gm_pair_in *pr = &in->pairs[e];
+        if (gm_mixture_set_pair_restitution(s->mix, pr->k, pr->i, pr->eps, pr->beta, &err)
+            != GM_OK) {
+            char ptr[GM_PTR_SIZE];
+            snprintf(ptr, sizeof ptr, "/restitution/pairs/%zu", pr->index);
+            gm_problem_add(p, GM_PROBLEM_VALUE, ptr, "%s", err.message);
+            return;
+        }
+    }
+    s->model = (gm_model)in->model;
     gm_mixture_set_pair_correlation(s->mix, (gm_pair_correlation)in->pair_correlation);
     if (gm_problem_count(p) > 0)
         return;
@@ -800,6 +983,8 @@ int gm_request_from_json(gm_request *req, gm_endpoint endpoint, const cJSON *roo
     }
     in.integrator = gm_enum(f[TOP_INTEGRATOR], "/integrator", gm_integrator_names, 3,
                             GM_INTEGRATOR_RK8PD, prob);
+    in.model = gm_enum(f[TOP_MODEL], "/model", gm_model_names, GM_COUNT(gm_model_names),
+                       GM_MODEL_PAPER, prob);
     gm_check_start(&in, req, &dropped, prob);
     req->has_times = in.times_item != NULL;
     if (in.times_item == NULL
@@ -820,6 +1005,7 @@ int gm_request_from_json(gm_request *req, gm_endpoint endpoint, const cJSON *roo
     gm_warn_summary(req, dropped);
 
     free(in.species);
+    free(in.pairs);
     free(in.times); /* names were copied in gm_build: the tree may go now */
     if (gm_problem_conclude(prob)) {
         gm_request_free(req);

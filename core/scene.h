@@ -36,6 +36,12 @@ typedef enum {
     GM_INTEGRATOR_RKCK = 2
 } gm_integrator;
 
+/* Which kinetic theory computes tau_v, D and the MSD (docs/theory.md):
+ * the paper's (Maxwellian closure, exponential memory) or the extended
+ * one (spin-velocity coupling and second-Sonine corrections).  The
+ * temperatures are the same in both. */
+typedef enum { GM_MODEL_PAPER = 0, GM_MODEL_EXTENDED = 1 } gm_model;
+
 #define GM_MAX_WARNINGS 16
 #define GM_WARNING_SIZE 320
 
@@ -53,6 +59,7 @@ typedef struct gm_scene {
     unsigned want;            /* GM_WANT_* flags */
     double tolerance;         /* relative tolerance of the numerical path */
     gm_integrator integrator; /* for the numerical path */
+    gm_model model;           /* GM_MODEL_PAPER unless asked */
     double deadline;          /* gm_clock_seconds() value past which the
                                  solve gives up with GM_EBUDGET; 0: none */
     /* Optional starting guess of the HCS solver (length n_species each,

@@ -63,14 +63,27 @@ class Mixture:
         rest = request.get("restitution", {})
         self.eps = _x(rest.get("normal", 1))
         self.beta = _x(rest.get("tangential", -1))
+        # per-pair values: restitution.pairs overrides the defaults for the
+        # pairs it lists (species by name or index), symmetrically
+        N = self.N
+        self.eps_ki = [[self.eps] * N for _ in range(N)]
+        self.beta_ki = [[self.beta] * N for _ in range(N)]
+        for pr in rest.get("pairs", []):
+            a, b = [s if isinstance(s, int) else self.names.index(s) for s in pr["species"]]
+            for (u, v) in ((a, b), (b, a)):
+                if "normal" in pr:
+                    self.eps_ki[u][v] = _x(pr["normal"])
+                if "tangential" in pr:
+                    self.beta_ki[u][v] = _x(pr["tangential"])
         self.pair_correlation = request.get("pair_correlation", "py")
         self.start = request.get("start", "hcs")
         self.tolerance = request.get("tolerance")
         # which species rotate
         self.rot = []
         for k in range(self.N):
-            r = self.q[k] > 0 and self.beta > -1 and any(
-                self.n[i] > 0 and self.q[i] > 0 for i in range(self.N))
+            r = self.q[k] > 0 and any(
+                self.n[i] > 0 and self.q[i] > 0 and self.beta_ki[k][i] > -1
+                for i in range(self.N))
             self.rot.append(bool(r))
         self.rot_index = [k for k in range(self.N) if self.rot[k]]
         self._const_cache = {}
@@ -82,7 +95,6 @@ class Mixture:
         if c is not None:
             return c
         N, m, q, sig, n = self.N, self.m, self.q, self.sig, self.n
-        eps, beta = self.eps, self.beta
         phi = mp.pi / 6 * mp.fsum(n[j] * sig[j] ** 3 for j in range(N))
         s2 = mp.fsum(n[j] * sig[j] ** 2 for j in range(N))
         mki = [[None] * N for _ in range(N)]
@@ -99,6 +111,7 @@ class Mixture:
                     qki[k][i] = mpf(0)
                 else:
                     qki[k][i] = q[k] * q[i] * (m[k] + m[i]) / (q[k] * m[k] + q[i] * m[i])
+                eps, beta = self.eps_ki[k][i], self.beta_ki[k][i]
                 alpha[k][i] = mki[k][i] * (1 + eps)
                 eta[k][i] = mki[k][i] * qki[k][i] * (1 + beta) / (1 + qki[k][i])
                 sigki[k][i] = (sig[k] + sig[i]) / 2
@@ -166,7 +179,7 @@ class Mixture:
         c = self.consts()
         qk = c["qki"][k][i]
         return c["mki"][k][i] / self.m[k] * self.nu(k, i, Ttr) * (
-            1 + self.eps + qk * (1 + self.beta) / (1 + qk))
+            1 + self.eps_ki[k][i] + qk * (1 + self.beta_ki[k][i]) / (1 + qk))
 
     def tauv(self, k, Ttr, Trot):
         return 1 / mp.fsum(self.inv_tauv_ki(k, i, Ttr, Trot) for i in range(self.N))
@@ -176,7 +189,8 @@ class Mixture:
 
     def no_cooling(self):
         """eps = 1 and beta = +-1: energy is conserved, the HCS does not cool."""
-        return self.eps == 1 and (self.beta == 1 or self.beta == -1)
+        return all(e == 1 for row in self.eps_ki for e in row) and all(
+            b == 1 or b == -1 for row in self.beta_ki for b in row)
 
     # ---- state vector helpers: z = [ln T_k^tr (all k), ln T_k^rot (rotating k)]
     def unpack(self, z):
