@@ -14,6 +14,7 @@
 #include "hcs.h"
 #include "limits.h"
 #include "msd.h"
+#include "extended.h"
 #include "transport.h"
 
 double gm_clock_seconds(void)
@@ -130,6 +131,21 @@ static void transport_at_start(gm_scene *s)
     }
 }
 
+/* The extended model in the HCS: the velocity memory with the precession
+ * about the spin (extended.h); the closed-form MSD then uses its tau_v. */
+static void extended_memory(gm_scene *s, double *tau_par, double *tau_perp)
+{
+    const gm_mixture *mix = s->mix;
+    for (size_t k = 0; k < mix->n; k++) {
+        gm_precession pr;
+        gm_precession_eval(mix, k, s->T_tr, s->T_rot, s->cooling_rate_rot[k], s->tau_v[k], &pr);
+        s->tau_v[k] *= pr.ratio;
+        s->D[k] = s->T_tr[k] * s->tau_v[k] / mix->mass[k];
+        tau_par[k] = s->tau_v[k] * pr.tau_par;
+        tau_perp[k] = s->tau_v[k] * pr.tau_perp;
+    }
+}
+
 /* Total MSD, eq. MSD: the number-density-weighted mean of the partial MSDs. */
 static void msd_total(gm_scene *s)
 {
@@ -184,6 +200,16 @@ static int solve_hcs(gm_scene *s, gm_error *err)
         s->cooling_rate_rot[k] = mix->rotates[k] ? xi : NAN;
     }
     transport_at_start(s);
+    /* the extended model's memory: one third along the spin, two thirds
+     * across it (tau_par, tau_perp; extended.h) */
+    double *tau_par = NULL, *tau_perp = NULL;
+    if (s->model == GM_MODEL_EXTENDED) {
+        tau_par = malloc(2 * n * sizeof *tau_par);
+        if (tau_par == NULL)
+            return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the extended model");
+        tau_perp = tau_par + n;
+        extended_memory(s, tau_par, tau_perp);
+    }
     s->hcs_iterations = res.iterations;
     s->hcs_residual = res.residual;
     s->relaxation_time = res.relaxation_rate > 0 ? 1.0 / res.relaxation_rate : NAN;
@@ -236,10 +262,16 @@ static int solve_hcs(gm_scene *s, gm_error *err)
                 s->tau_v_series[p] = s->tau_v[k] / h;
                 s->D_series[p] = s->D[k] * h;
             }
-            if (s->msd)
+            if (s->msd && (tau_par == NULL || tau_par[k] == tau_perp[k])) {
                 s->msd[p] = gm_msd_hcs(t, s->D[k], s->tau_v[k], tau0);
+            } else if (s->msd) {
+                double T_m = s->T_tr[k] / mix->mass[k];
+                s->msd[p] = gm_msd_hcs(t, T_m * tau_par[k], tau_par[k], tau0) / 3.0 +
+                            2.0 * gm_msd_hcs(t, T_m * tau_perp[k], tau_perp[k], tau0) / 3.0;
+            }
         }
     }
+    free(tau_par);
     return GM_OK;
 }
 
@@ -265,6 +297,10 @@ static int solve_given(gm_scene *s, gm_error *err)
         if (!mix->rotates[k])
             s->cooling_rate_rot[k] = NAN;
     transport_at_start(s);
+    if (s->model == GM_MODEL_EXTENDED)
+        gm_scene_warn(s, "model \"extended\": its corrections to the velocity memory are "
+                         "derived for the homogeneous cooling state; from a given start the "
+                         "answer is the paper's model");
     s->cooling_rate = NAN;
     s->tau0 = NAN;
     s->relaxation_time = NAN;
