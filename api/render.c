@@ -1,8 +1,11 @@
 #include "render.h"
 
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include "core/calibration.h"
 #include "json_write.h"
 #include "numwriter.h"
 
@@ -67,6 +70,145 @@ static void gm_render_species(const gm_request *req, size_t k, gm_buf *b)
     gm_buf_putc(b, '}');
 }
 
+/* ---- meta.model: the expected deviation from the simulation ----------- */
+
+static const char *const gm_cal_names[GM_CAL_QUANTITIES] = {"temperatures", "D", "msd"};
+static const char *const gm_cal_words[GM_CAL_QUANTITIES] = {"temperatures", "D", "MSD"};
+
+/* Threshold above which a warning names the species and the quantity. */
+#define GM_MODEL_WARN_DEVIATION 0.10
+/* Fewer effective map points than this near a request: an extrapolation. */
+#define GM_MODEL_FEW_NEIGHBOURS 2.0
+
+static const char *const gm_group_names[GM_CAL_GROUPS] = {
+    "eps", "beta", "ln_mass_ratio", "ln_size_ratio", "inertia", "packing_fraction",
+    "number_fraction", "spin_precession", "ln_temperature_ratio"};
+
+static void gm_put_estimate(gm_buf *b, const char *key, double value, double uncertainty, int first)
+{
+    gm_json_put_key(b, key, first);
+    gm_buf_puts(b, "{\"value\":");
+    gm_json_put_double(b, value);
+    gm_json_put_key(b, "uncertainty", 0);
+    gm_json_put_double(b, uncertainty);
+    gm_buf_putc(b, '}');
+}
+
+/* Is quantity q among the numbers this endpoint returns? */
+static int gm_returns(gm_endpoint endpoint, int q)
+{
+    return q != GM_CAL_MSD || endpoint == GM_ENDPOINT_MSD || endpoint == GM_ENDPOINT_SIMULATE;
+}
+
+/* The estimate per species (est[k]) from the compiled calibration map. */
+static void gm_model_estimates(const gm_scene *s, gm_cal_estimate *est, double *groups)
+{
+    for (size_t k = 0; k < s->mix->n; k++) {
+        gm_calibration_groups(s->mix, k, s->T_tr, s->T_rot, groups + k * GM_CAL_GROUPS);
+        gm_calibration_estimate((int)s->model, groups + k * GM_CAL_GROUPS, &est[k]);
+    }
+}
+
+static void gm_render_model(const gm_request *req, const gm_cal_estimate *est,
+                            const double *groups, gm_buf *b)
+{
+    const gm_scene *s = req->scene;
+    size_t n = s->mix->n;
+    gm_json_put_key(b, "model", 0);
+    gm_buf_puts(b, "{\"name\":");
+    gm_json_put_string(b, s->model == GM_MODEL_EXTENDED ? "extended" : "paper");
+    /* the largest over the species, with that species' uncertainty */
+    gm_json_put_key(b, "expected_deviation", 0);
+    gm_buf_putc(b, '{');
+    for (int q = 0; q < GM_CAL_QUANTITIES; q++) {
+        size_t worst = 0;
+        for (size_t k = 1; k < n; k++)
+            if (est[k].value[q] > est[worst].value[q] || isnan(est[worst].value[q]))
+                worst = k;
+        gm_put_estimate(b, gm_cal_names[q], est[worst].value[q], est[worst].uncertainty[q],
+                        q == 0);
+    }
+    gm_buf_putc(b, '}');
+    gm_json_put_key(b, "species", 0);
+    gm_buf_putc(b, '[');
+    for (size_t k = 0; k < n; k++) {
+        if (k > 0)
+            gm_buf_putc(b, ',');
+        gm_buf_puts(b, "{\"name\":");
+        gm_json_put_string(b, gm_request_name(req, k));
+        for (int q = 0; q < GM_CAL_QUANTITIES; q++)
+            gm_put_estimate(b, gm_cal_names[q], est[k].value[q], est[k].uncertainty[q], 0);
+        gm_json_put_key(b, "map_neighbours", 0);
+        gm_json_put_double(b, est[k].neighbours);
+        gm_json_put_key(b, "groups", 0);
+        gm_buf_putc(b, '{');
+        for (int g = 0; g < GM_CAL_GROUPS; g++) {
+            gm_json_put_key(b, gm_group_names[g], g == 0);
+            gm_json_put_double(b, groups[k * GM_CAL_GROUPS + g]);
+        }
+        gm_buf_putc(b, '}');
+        gm_buf_putc(b, '}');
+    }
+    gm_buf_putc(b, ']');
+    gm_json_put_key(b, "map_rows", 0);
+    gm_json_put_long(b, (long)gm_calibration_rows());
+    gm_json_put_key(b, "definition", 0);
+    gm_json_put_string(b, "expected |simulation / model - 1| against a DSMC of the same "
+                          "Enskog-Boltzmann mixture from a calibration map of seeded simulations "
+                          "(docs/theory.md): temperatures = the worst of T_tr/T_tr[first "
+                          "species], T_rot/T_tr and the cooling T(t)/T(0) up to about 150 tau0; "
+                          "D = the Green-Kubo D(0); msd = the MSD at the end of the run (reduced "
+                          "time 20 tau_v, at most 5 tau0); uncertainty = the map's spread there");
+    gm_buf_putc(b, '}');
+}
+
+/* One warning per species whose expected deviation of a returned number
+ * passes 10 %, and one when the map has little data near the request. */
+static void gm_model_warnings(const gm_request *req, const gm_cal_estimate *est, gm_buf *b,
+                              size_t *n_written)
+{
+    const gm_scene *s = req->scene;
+    char w[GM_WARNING_SIZE];
+    int sparse = 0;
+    for (size_t k = 0; k < s->mix->n; k++) {
+        if (!est[k].available)
+            continue;
+        sparse |= est[k].neighbours < GM_MODEL_FEW_NEIGHBOURS;
+        size_t used = 0;
+        for (int q = 0; q < GM_CAL_QUANTITIES; q++) {
+            double v = est[k].value[q];
+            if (!(v > GM_MODEL_WARN_DEVIATION) || !gm_returns(req->endpoint, q))
+                continue;
+            int wn = snprintf(w + used, sizeof w - used, "%s%s %.0f %% (+- %.0f %%)",
+                              used ? ", " : "", gm_cal_words[q], 100 * v,
+                              100 * est[k].uncertainty[q]);
+            if (wn < 0 || (size_t)wn >= sizeof w - used)
+                break;
+            used += (size_t)wn;
+        }
+        if (used == 0)
+            continue;
+        char line[GM_WARNING_SIZE + 256];
+        snprintf(line, sizeof line,
+                 "model \"%s\": species \"%s\" is expected to deviate from the simulation by "
+                 "%s; check with /v1/simulate (this request plus \"simulation\": {}), or try "
+                 "\"model\": \"extended\"",
+                 s->model == GM_MODEL_EXTENDED ? "extended" : "paper", gm_request_name(req, k), w);
+        if (*n_written > 0)
+            gm_buf_putc(b, ',');
+        gm_json_put_string(b, line);
+        (*n_written)++;
+    }
+    if (sparse) {
+        if (*n_written > 0)
+            gm_buf_putc(b, ',');
+        gm_json_put_string(b, "the calibration map holds few simulations near this mixture: "
+                              "meta.model.expected_deviation is an extrapolation; check with "
+                              "/v1/simulate");
+        (*n_written)++;
+    }
+}
+
 static void gm_render_meta(const gm_request *req, gm_buf *b)
 {
     const gm_scene *s = req->scene;
@@ -102,6 +244,17 @@ static void gm_render_meta(const gm_request *req, gm_buf *b)
         gm_json_put_key(b, "ode_steps", 0);
         gm_json_put_long(b, s->ode_steps);
     }
+    gm_cal_estimate est_small[8];
+    double groups_small[8 * GM_CAL_GROUPS];
+    size_t n_sp = s->mix->n;
+    gm_cal_estimate *est = n_sp <= 8 ? est_small : malloc(n_sp * sizeof *est);
+    double *groups = n_sp <= 8 ? groups_small : malloc(n_sp * GM_CAL_GROUPS * sizeof *groups);
+    if (est != NULL && groups != NULL) {
+        gm_model_estimates(s, est, groups);
+        gm_render_model(req, est, groups, b);
+    } else {
+        b->status = GM_BUF_NOMEM;
+    }
     gm_json_put_key(b, "warnings", 0);
     gm_buf_putc(b, '[');
     size_t n = 0;
@@ -116,6 +269,12 @@ static void gm_render_meta(const gm_request *req, gm_buf *b)
             gm_buf_putc(b, ',');
         gm_json_put_string_n(b, s->warnings[i], strnlen(s->warnings[i], GM_WARNING_SIZE));
     }
+    if (est != NULL && groups != NULL)
+        gm_model_warnings(req, est, b, &n);
+    if (est != est_small)
+        free(est);
+    if (groups != groups_small)
+        free(groups);
     gm_buf_puts(b, "]}");
 }
 

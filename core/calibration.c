@@ -1,0 +1,96 @@
+/* The model-error estimate from the calibration map (calibration.h). */
+#include "calibration.h"
+
+#include <math.h>
+
+#include "cooling.h"
+#include "extended.h"
+#include "transport.h"
+
+void gm_calibration_groups(const gm_mixture *mix, size_t k, const double *T_tr, const double *T_rot,
+                           double groups[GM_CAL_GROUPS])
+{
+    size_t n = mix->n;
+    double w_sum = 0, eps = 0, beta = 0, lm = 0, ls = 0, lT = 0;
+    for (size_t i = 0; i < n; i++) {
+        size_t p = k * n + i;
+        double w = gm_collision_frequency(mix, k, i, T_tr);
+        if (!(w > 0))
+            continue;
+        w_sum += w;
+        eps += w * mix->eps[p];
+        beta += w * mix->beta[p];
+        lm += w * log(mix->mass[k] / mix->mass[i]);
+        ls += w * log(mix->diameter[k] / mix->diameter[i]);
+        lT += w * log(T_tr[k] / T_tr[i]);
+    }
+    if (!(w_sum > 0))
+        w_sum = 1; /* no partner collides: every group of the pairs is 0 */
+    groups[0] = eps / w_sum;
+    groups[1] = beta / w_sum;
+    groups[2] = lm / w_sum;
+    groups[3] = ls / w_sum;
+    groups[4] = mix->inertia[k];
+    groups[5] = mix->packing_fraction;
+    groups[6] = mix->density[k] / mix->total_density;
+    double tau_v = gm_tau_v(mix, k, T_tr, T_rot);
+    gm_precession pr;
+    gm_precession_eval(mix, k, T_tr, T_rot, 0.0, tau_v, &pr);
+    groups[7] = log1p(pr.kappa * pr.omega0 * tau_v);
+    groups[8] = lT / w_sum;
+}
+
+size_t gm_calibration_rows(void) { return gm_cal_table_rows; }
+
+void gm_calibration_estimate(int model, const double groups[GM_CAL_GROUPS], gm_cal_estimate *out)
+{
+    int m = model == 1 ? 1 : 0;
+    double h = gm_cal_bandwidth[m];
+    double sw[GM_CAL_QUANTITIES] = {0}, sy[GM_CAL_QUANTITIES] = {0},
+           syy[GM_CAL_QUANTITIES] = {0};
+    double w_all = 0, w2_all = 0;
+    double z[GM_CAL_GROUPS];
+    for (int g = 0; g < GM_CAL_GROUPS; g++)
+        z[g] = groups[g] / gm_cal_scale[g];
+    double cut = 60.0 * h * h; /* exp(-30): no weight */
+    for (size_t r = 0; r < gm_cal_table_rows && h > 0; r++) {
+        const gm_cal_row *row = &gm_cal_table[r];
+        double d2 = 0;
+        for (int g = 0; g < GM_CAL_GROUPS; g++) {
+            double d = z[g] - row->groups[g] / gm_cal_scale[g];
+            d2 += d * d;
+        }
+        if (d2 > cut)
+            continue;
+        double w = exp(-0.5 * d2 / (h * h));
+        w_all += w;
+        w2_all += w * w;
+        for (int q = 0; q < GM_CAL_QUANTITIES; q++) {
+            double y = row->log_dev[m][q];
+            if (isnan(y))
+                continue;
+            sw[q] += w;
+            sy[q] += w * y;
+            syy[q] += w * y * y;
+        }
+    }
+    out->available = 0;
+    out->neighbours = w2_all > 0 ? w_all * w_all / w2_all : 0;
+    for (int q = 0; q < GM_CAL_QUANTITIES; q++) {
+        if (!(sw[q] > 1e-300)) {
+            out->value[q] = NAN;
+            out->uncertainty[q] = NAN;
+            continue;
+        }
+        double mean = sy[q] / sw[q];
+        double var = syy[q] / sw[q] - mean * mean;
+        double n_eff = out->neighbours;
+        double s2 = ((var > 0 ? var : 0) * n_eff + gm_cal_loo_rms[m] * gm_cal_loo_rms[m]) /
+                    (n_eff + 1.0);
+        double sd = sqrt(s2);
+        double value = exp(mean) - GM_CAL_FLOOR;
+        out->value[q] = value > 0 ? value : 0;
+        out->uncertainty[q] = exp(mean + sd) - GM_CAL_FLOOR - out->value[q];
+        out->available = 1;
+    }
+}

@@ -1,0 +1,78 @@
+#!/usr/bin/env python3
+"""The model-error estimate against simulations kept out of the map.
+
+    python3 tests/calibration/check.py BIN_DIR [HELDOUT.jsonl] [--min-fraction F]
+
+data/calibration/heldout.jsonl holds seeded simulations of mixtures drawn
+by the campaign's generator with another seed (tools/calibration_campaign.py
+--seed 2): none of them is in the map.  For every simulated species, model
+and quantity, the service's meta.model estimate (the map interpolated at
+that mixture) must bracket the measured deviation within a factor 2 plus 2
+percentage points:  est/2 - 0.02 <= |measured| <= 2 est + 0.02.  Each
+failure is listed; the suite fails when more than (1 - F) of the checks
+fail (F = 0.9 by default, the share stated in docs/theory.md), and also
+when any species lacks an estimate.  Every answer's meta.model must also
+be well formed (value and uncertainty finite and >= 0).
+Ends with "N passed, M failed"."""
+import json
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+import calibration_build as CB  # noqa: E402
+
+args = [a for a in sys.argv[1:] if not a.startswith("--")]
+BIN = args[0] if args else os.path.join(ROOT, "bin")
+HELD = args[1] if len(args) > 1 else os.path.join(ROOT, "data", "calibration", "heldout.jsonl")
+MIN_FRACTION = 0.9
+if "--min-fraction" in sys.argv:
+    MIN_FRACTION = float(sys.argv[sys.argv.index("--min-fraction") + 1])
+
+passed = failed = 0
+
+
+def check(name, cond, detail=""):
+    global passed, failed
+    if cond:
+        passed += 1
+    else:
+        failed += 1
+        print("FAIL %s%s" % (name, ": " + detail if detail else ""))
+
+
+rows = CB.collect(BIN, HELD)
+total = good = 0
+by = {}
+for r in rows:
+    for m in CB.MODELS:
+        for q in CB.QUANTITIES:
+            d = r["dev"][m][q]
+            e = r["estimate"][m][q]
+            check("point %d species %d %s %s: an estimate exists" % (r["id"], r["species"], m, q),
+                  e["value"] is not None and e["uncertainty"] is not None
+                  and e["value"] >= 0 and e["uncertainty"] >= 0, str(e))
+            if d is None or e["value"] is None:
+                continue
+            meas, est = d[0], e["value"]
+            ok = est / 2 - 0.02 <= meas <= 2 * est + 0.02
+            total += 1
+            good += ok
+            t = by.setdefault((m, q), [0, 0])
+            t[0] += ok
+            t[1] += 1
+            if not ok:
+                print("outside: point %d species %d %-8s %-12s measured %.3f (stat %.3f), "
+                      "estimate %.3f +- %.3f" % (r["id"], r["species"], m, q, meas, d[1] or 0,
+                                                 est, e["uncertainty"]))
+for (m, q), (g, t) in sorted(by.items()):
+    print("bracketed: %-8s %-12s %d of %d (%.0f %%)" % (m, q, g, t, 100.0 * g / t))
+fraction = good / total if total else 0
+print("bracketed: %d of %d checks (%.1f %%) on %d held-out species" % (good, total,
+                                                                    100 * fraction, len(rows)))
+check("at least %.0f %% of the held-out deviations bracketed" % (100 * MIN_FRACTION),
+      fraction >= MIN_FRACTION, "%.3f" % fraction)
+check("held-out simulations read", len(rows) >= 50, str(len(rows)))
+print("%d passed, %d failed" % (passed, failed))
+sys.exit(1 if failed else 0)
