@@ -185,10 +185,11 @@ def ratio_err(a, ea, b, eb):
 
 class Report:
     def __init__(self):
-        self.rows = []      # (case, quantity, theory, sim, err)
+        self.rows = []      # (case, quantity, theory, sim, err, model)
+        self.expected = {}  # (case, model) -> meta.model.expected_deviation
 
-    def add(self, case, what, theory, sim, err):
-        self.rows.append((case, what, theory, sim, err))
+    def add(self, case, what, theory, sim, err, model="paper"):
+        self.rows.append((case, what, theory, sim, err, model))
 
 
 def fmt(x):
@@ -231,6 +232,11 @@ def run_case(case, report, lines, perf):
     req_sim["simulation"] = {"particles": particles, "replicas": case["replicas"], "seed": 1}
     d, seconds, cpu = granmix("simulate", req_sim)
     temps, _, _ = granmix("temperatures", req)
+    req_ext = dict(req)
+    req_ext["model"] = "extended"
+    ext, _, _ = granmix("msd", req_ext)
+    report.expected[(case["key"], "paper")] = d["meta"]["model"]["expected_deviation"]
+    report.expected[(case["key"], "extended")] = ext["meta"]["model"]["expected_deviation"]
     sim = d["simulation"]
     threads = min(case["replicas"], os.cpu_count() or 1)
     perf.append((case["key"], sim["collisions"], seconds, cpu, threads, sim["particles"]))
@@ -244,15 +250,21 @@ def run_case(case, report, lines, perf):
                                     d["meta"]["packing_fraction"], fmt(d["tau0"]), fmt(t_max)))
     if d["meta"]["warnings"]:
         lines.append("Theory warnings: " + "; ".join(d["meta"]["warnings"]) + "\n")
-    lines.append("| quantity | theory | simulation | deviation | deviation / error |")
-    lines.append("|---|---|---|---|---|")
+    lines.append("| quantity | paper | extended | simulation | deviation (paper) | "
+                 "deviation (extended) | deviation / error (paper) |")
+    lines.append("|---|---|---|---|---|---|---|")
 
-    def row(what, theory, simv, err, kind):
+    def row(what, theory, simv, err, kind, theory_ext=None):
+        if theory_ext is None:
+            theory_ext = theory  # the models share their temperatures
         a, b, dd = dev(theory, simv, err)
-        lines.append("| %s | %s | %s ± %s | %s | %s |" % (what, fmt(theory), fmt(simv), fmt(err),
-                                                         a, b))
+        ae, _, dde = dev(theory_ext, simv, err)
+        lines.append("| %s | %s | %s | %s ± %s | %s | %s | %s |" % (
+            what, fmt(theory), fmt(theory_ext), fmt(simv), fmt(err), a, ae, b))
         if dd is not None:
             report.add(case["key"], kind, theory, simv, err)
+        if dde is not None:
+            report.add(case["key"], kind, theory_ext, simv, err, "extended")
 
     hosts = [k for k in range(n) if d["species"][k] and case["request"]["species"][k]["density"] > 0]
     ref = hosts[0]
@@ -283,15 +295,17 @@ def run_case(case, report, lines, perf):
     for k in range(n):
         for j in picks:
             row("MSD[%s](t = %s)" % (names[k], fmt(times[j])), d["species"][k]["msd"][j],
-                sim_sp[k]["msd"][j], sim_sp[k]["msd_err"][j], "msd")
+                sim_sp[k]["msd"][j], sim_sp[k]["msd_err"][j], "msd", ext["species"][k]["msd"][j])
     # D from the autocorrelation (HCS starts)
     for k in range(n if case["request"].get("start", "hcs") == "hcs" else 0):
         Dk, ek = diffusion_from_vacf(times, sim_sp[k]["vacf"], sim_sp[k]["vacf_err"])
         if Dk is None:
-            lines.append("| D[%s] (Green-Kubo) | %s | n/a: memory longer than the run "
-                         "| | |" % (names[k], fmt(d["species"][k]["D"])))
+            lines.append("| D[%s] (Green-Kubo) | %s | %s | n/a: memory longer than the run "
+                         "| | | |" % (names[k], fmt(d["species"][k]["D"]),
+                                      fmt(ext["species"][k]["D"])))
         else:
-            row("D[%s] (Green-Kubo)" % names[k], d["species"][k]["D"], Dk, ek, "D")
+            row("D[%s] (Green-Kubo)" % names[k], d["species"][k]["D"], Dk, ek, "D",
+                ext["species"][k]["D"])
     if case["key"] == "elastic":
         E = [sum(sim["species"][k]["particles"] * (s["T_tr_series"][j] + s["T_rot_series"][j])
                  for k, s in enumerate(sim_sp)) for j in range(len(times))]
@@ -303,11 +317,11 @@ def run_case(case, report, lines, perf):
     lines.append("")
 
 
-def case_summary(report, key):
+def case_summary(report, key, model="paper"):
     """Largest |deviation| of each kind in one case: (dev, dev/err) or None."""
     out = {}
     for kind in ("ratio", "cooling", "msd", "D"):
-        rows = [r for r in report.rows if r[0] == key and r[1] == kind]
+        rows = [r for r in report.rows if r[0] == key and r[1] == kind and r[5] == model]
         if rows:
             w = max(rows, key=lambda r: abs(r[3] / r[2] - 1))
             dv = w[3] / w[2] - 1
@@ -332,30 +346,71 @@ def main():
     head.append(INTRO)
 
     head.append("## Summary\n")
-    head.append("Largest deviation of each kind per case, simulation / theory - 1, and in "
-                "brackets that deviation in units of its statistical error.\n")
-    head.append("| case | temperature ratios | cooling T(t)/T(0) | MSD | D (Green-Kubo) |")
-    head.append("|---|---|---|---|---|")
+    head.append("Largest deviation of each kind per case, simulation / model - 1, for the "
+                "paper's model and for the extended model (`\"model\": \"extended\"`, "
+                "docs/theory.md; its temperatures are the paper's), and in brackets that "
+                "deviation in units of its statistical error.  No parameter of either model "
+                "is fitted to these simulations.\n")
+    head.append("| case | temperature ratios | cooling T(t)/T(0) | MSD paper | MSD extended "
+                "| D paper | D extended |")
+    head.append("|---|---|---|---|---|---|---|")
+
+    def cell(cs, kind):
+        if kind not in cs:
+            return "n/a"
+        dv, sg = cs[kind]
+        return "%+.1f %% (%s)" % (100 * dv, "%.0f" % sg if sg is not None else "n/a")
     for case in CASES:
         cs = case_summary(report, case["key"])
-
-        def cell(kind):
-            if kind not in cs:
-                return "n/a"
-            dv, sg = cs[kind]
-            return "%+.1f %% (%s)" % (100 * dv, "%.0f" % sg if sg is not None else "n/a")
-        head.append("| %s | %s | %s | %s | %s |" % (case["key"], cell("ratio"), cell("cooling"),
-                                                   cell("msd"), cell("D")))
+        ce = case_summary(report, case["key"], "extended")
+        head.append("| %s | %s | %s | %s | %s | %s | %s |" % (
+            case["key"], cell(cs, "ratio"), cell(cs, "cooling"), cell(cs, "msd"),
+            cell(ce, "msd"), cell(cs, "D"), cell(ce, "D")))
     head.append("")
-    worst = max(report.rows, key=lambda r: abs(r[3] / r[2] - 1))
-    others = [r for r in report.rows if r[0] != worst[0]]
+    for model in ("paper", "extended"):
+        mine = [r for r in report.rows if r[5] == model and r[1] in ("msd", "D")]
+        worst = max(mine, key=lambda r: abs(r[3] / r[2] - 1))
+        head.append("Largest MSD or D deviation of the %s model: %+.1f %% (%s, %s)." % (
+            model, 100 * (worst[3] / worst[2] - 1), worst[0], worst[1]))
+    paper_rows = [r for r in report.rows if r[5] == "paper"]
+    worst = max(paper_rows, key=lambda r: abs(r[3] / r[2] - 1))
+    others = [r for r in paper_rows if r[0] != worst[0]]
     worst2 = max(others, key=lambda r: abs(r[3] / r[2] - 1))
-    head.append("Largest theory-simulation deviation found: %+.1f %% (%s, %s); outside that "
+    head.append("Largest deviation of any kind (paper): %+.1f %% (%s, %s); outside that "
                 "case %+.1f %% (%s, %s)." % (100 * (worst[3] / worst[2] - 1), worst[0],
                                              worst[1], 100 * (worst2[3] / worst2[2] - 1),
                                              worst2[0], worst2[1]))
     if report.energy is not None:
         head.append("The elastic rough gas keeps its energy to %.1e relative." % report.energy)
+    head.append("")
+    head.append("### The expected deviation the service reports (meta.model) beside the measured one\n")
+    head.append("`meta.model.expected_deviation` (the worst species; value ± uncertainty) of "
+                "each answer, read off the calibration map (data/calibration: seeded "
+                "simulations of other mixtures; none of these cases is in it), beside the "
+                "largest deviation measured here.  The map's MSD is defined at the end of a "
+                "run of 20 tau_v (at most 5 tau0 of reduced time), the cases here run to "
+                "other times, so the comparison is indicative.\n")
+    head.append("| case | model | temperatures: expected / measured | D: expected / measured "
+                "| MSD: expected / measured |")
+    head.append("|---|---|---|---|---|")
+
+    def exp_cell(e, q):
+        v = e[q]
+        if v["value"] is None:
+            return "n/a"
+        return "%.0f ± %.0f %%" % (100 * v["value"], 100 * v["uncertainty"])
+
+    def meas_cell(cs, kinds):
+        vals = [abs(cs[k][0]) for k in kinds if k in cs]
+        return "%.0f %%" % (100 * max(vals)) if vals else "n/a"
+    for case in CASES:
+        for model in ("paper", "extended"):
+            e = report.expected[(case["key"], model)]
+            cs = case_summary(report, case["key"], model)
+            head.append("| %s | %s | %s / %s | %s / %s | %s / %s |" % (
+                case["key"], model, exp_cell(e, "temperatures"), meas_cell(cs, ("ratio", "cooling")),
+                exp_cell(e, "D"), meas_cell(cs, ("D",)), exp_cell(e, "msd"),
+                meas_cell(cs, ("msd",))))
     head.append("")
     head.append(DISCUSSION)
 
