@@ -101,6 +101,15 @@
     };
     setIf(req.restitution, 'normal', value($('eps')));
     setIf(req.restitution, 'tangential', value($('beta')));
+    const pairs = $('pairs').value.trim();
+    if (pairs) {
+      try {
+        req.restitution.pairs = JSON.parse(pairs);
+      } catch (e) {
+        req.restitution.pairs = pairs; // the server names the field and what it must be
+      }
+    }
+    if ($('model').value !== 'paper') req.model = $('model').value;
     setIf(req.times, 'from', value($('t-from')));
     setIf(req.times, 'to', value($('t-to')));
     setIf(req.times, 'points', value($('t-points')));
@@ -114,6 +123,9 @@
     $('beta').value = req.restitution ? req.restitution.tangential : '';
     $('g2').value = req.pair_correlation || 'py';
     $('start').value = req.start || 'hcs';
+    $('model').value = req.model || 'paper';
+    const pairs = req.restitution && req.restitution.pairs;
+    $('pairs').value = pairs ? JSON.stringify(pairs) : '';
     const t = req.times || {};
     $('t-from').value = t.from !== undefined ? t.from : 0.01;
     $('t-to').value = t.to !== undefined ? t.to : 1e6;
@@ -240,7 +252,79 @@
       li.textContent = text;
       w.append(li);
     }
+    showModel(m.model);
+    state.lastRes = res;
+    state.sim = null;
+    setStatus($('sim-status'), '', '');
     plotMsd(res);
+  }
+
+  /* meta.model: the expected deviation of each species' numbers from a
+   * simulation of the same mixture, beside the numbers. */
+  function pct(e) {
+    if (!e || e.value === null || e.value === undefined) return '—';
+    return Math.round(100 * e.value) + ' % ± ' + Math.round(100 * e.uncertainty) + ' %';
+  }
+
+  function showModel(model) {
+    const body = $('model-body');
+    body.replaceChildren();
+    if (!model) {
+      $('model-note').textContent = '';
+      return;
+    }
+    model.species.forEach((sp, k) => {
+      const tr = document.createElement('tr');
+      const th = document.createElement('th');
+      th.textContent = sp.name;
+      th.style.color = COLORS[k % COLORS.length];
+      tr.append(th);
+      for (const q of ['temperatures', 'D', 'msd']) {
+        const td = document.createElement('td');
+        td.textContent = pct(sp[q]);
+        td.dataset.quantity = q;
+        if (sp[q] && sp[q].value > 0.1) td.className = 'large-deviation';
+        tr.append(td);
+      }
+      body.append(tr);
+    });
+    $('model-note').textContent = 'model "' + model.name + '": the expected |simulation / ' +
+      'model − 1|, from a calibration map of ' + model.map_rows + ' simulated species ' +
+      '(docs/theory.md). "check with a simulation" runs /v1/simulate on this mixture.';
+  }
+
+  /* Runs /v1/simulate on the form's mixture and overlays the simulated MSD
+   * (points with error bars) on the plot. */
+  async function checkSimulation() {
+    const req = buildRequest();
+    req.simulation = { particles: 20000, replicas: 4, seed: 1 };
+    setCurl(curlFor('/v1/simulate', req));
+    setStatus($('sim-status'), 'simulating…', 'busy');
+    const t0 = performance.now();
+    let res;
+    try {
+      res = await fetch('/v1/simulate', {
+        method: 'POST',
+        headers: { 'Content-Type': 'application/json', Accept: 'application/json' },
+        body: JSON.stringify(req),
+      });
+    } catch (e) {
+      setStatus($('sim-status'), 'the server cannot be reached: ' + e.message, 'error');
+      return;
+    }
+    const doc = await res.json();
+    if (!res.ok) {
+      setStatus($('sim-status'), doc.title + ': ' + (doc.detail || ''), 'error');
+      return;
+    }
+    state.lastRes = doc;
+    state.sim = doc.simulation;
+    showResults(doc);
+    state.sim = doc.simulation;
+    plotMsd(doc);
+    setStatus($('sim-status'), 'simulated ' + doc.simulation.collisions.toPrecision(3) +
+      ' collisions in ' + Math.round(performance.now() - t0) + ' ms: points with error bars',
+    'done');
   }
 
   /* Tick labels that stay readable over many decades. */
@@ -275,12 +359,45 @@
     data.push(pick(res.msd_total));
     series.push({ label: 'total', stroke: '#000', width: 1.5, dash: [8, 5],
       points: { show: false } });
+    // the simulation, when checked: one points-only series per species and
+    // its standard errors drawn as bars by the draw hook
+    const sim = state.sim;
+    const simSeries = [];
+    if (sim) {
+      sim.species.forEach((sp, k) => {
+        simSeries.push({ index: data.length, err: pick(sp.msd_err || []) });
+        data.push(pick(sp.msd).map((v) => (v > 0 ? v : null)));
+        series.push({ label: 'simulated ' + sp.name, stroke: COLORS[k % COLORS.length],
+          width: 0, points: { show: true, size: 5, fill: COLORS[k % COLORS.length] } });
+      });
+    }
+    const errorBars = (u) => {
+      const ctx = u.ctx;
+      for (const s of simSeries) {
+        ctx.save();
+        ctx.strokeStyle = series[s.index].stroke;
+        ctx.lineWidth = 1;
+        data[s.index].forEach((v, j) => {
+          const e = s.err[j];
+          if (v === null || e === null || e === undefined || !(v - e > 0)) return;
+          const x = u.valToPos(data[0][j], 'x', true);
+          const y0 = u.valToPos(v - e, 'y', true);
+          const y1 = u.valToPos(v + e, 'y', true);
+          ctx.beginPath();
+          ctx.moveTo(x, y0);
+          ctx.lineTo(x, y1);
+          ctx.stroke();
+        });
+        ctx.restore();
+      }
+    };
     const opts = {
       width: plotWidth(el),
       height: 380,
       scales: { x: { time: false, distr: 3, log: 10 }, y: { distr: 3, log: 10 } },
       axes: [{ label: 't', values: ticks }, { label: '⟨R²(t)⟩', size: 70, values: ticks }],
       series,
+      hooks: { draw: [errorBars] },
     };
     if (state.msdPlot) state.msdPlot.destroy();
     el.replaceChildren();
@@ -499,6 +616,7 @@
       addSpecies({ name: 'species' + (n + 1), mass: 1, diameter: 1, density: 0.001, inertia: 0.4 });
     });
     $('compute').addEventListener('click', compute);
+    $('check-sim').addEventListener('click', checkSimulation);
     $('run-sweep').addEventListener('click', runSweep);
     $('copy-curl').addEventListener('click', copyCurl);
     $('sw-path').value = '/restitution/tangential';

@@ -174,6 +174,47 @@ test('a one-axis sweep streams into its chart', async () => {
   await page.waitForSelector('#sweep-status[data-state="done"]');
 });
 
+test('the expected model deviation is shown beside the numbers, and a simulation check overlays the simulated MSD', async () => {
+  await page.fill('#t-to', '200');
+  await page.fill('#t-points', '12');
+  await page.click('#compute');
+  await page.waitForSelector('#status[data-state="done"]');
+  const req = await page.evaluate(() => JSON.parse(document.querySelector('#curl-text')
+    .textContent.split("-d '")[1].split("' \\")[0]));
+  const { doc } = await api('/v1/msd', req);
+  const rows = await page.$$eval('#model-body tr', (trs) => trs.map((tr) =>
+    [...tr.querySelectorAll('td')].map((td) => td.textContent)));
+  assert.equal(rows.length, doc.species.length);
+  doc.meta.model.species.forEach((sp, k) => {
+    ['temperatures', 'D', 'msd'].forEach((q, j) => {
+      const e = sp[q];
+      assert.equal(rows[k][j], Math.round(100 * e.value) + ' % ± ' +
+        Math.round(100 * e.uncertainty) + ' %', `species ${k} ${q}`);
+    });
+  });
+  // the extended model through the form
+  await page.selectOption('#model', 'extended');
+  await page.click('#compute');
+  await page.waitForSelector('#status[data-state="done"]');
+  assert.match(await page.textContent('#model-note'), /model "extended"/);
+  await page.click('#check-sim');
+  await page.waitForSelector('#sim-status[data-state="done"]', { timeout: 60000 });
+  const legend = await page.$$eval('#msd-plot .u-legend .u-label', (ls) => ls.map((l) => l.textContent));
+  for (const sp of doc.species) assert.ok(legend.includes('simulated ' + sp.name), legend.join(','));
+  assert.match(await page.textContent('#curl-text'), /\/v1\/simulate/);
+  // per-pair restitution: a pair listed twice is marked at the pairs field
+  await page.fill('#pairs', JSON.stringify([{ species: [0, 1], normal: 0.8 },
+    { species: [1, 0], normal: 0.7 }]));
+  await page.click('#compute');
+  await page.waitForSelector('#status[data-state="error"]');
+  assert.ok(await page.locator('#pairs').evaluate((el) => el.classList.contains('invalid')));
+  await page.fill('#pairs', JSON.stringify([{ species: [0, 1], normal: 0.8 }]));
+  await page.selectOption('#model', 'paper');
+  await page.click('#compute');
+  await page.waitForSelector('#status[data-state="done"]');
+  assert.equal(await page.locator('.invalid').count(), 0);
+});
+
 test('no console errors, CSP violations or page errors; screenshot saved', async () => {
   await page.evaluate(() => window.scrollTo(0, 0));
   mkdirSync(path.dirname(shot), { recursive: true });
