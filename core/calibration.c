@@ -52,26 +52,36 @@ void gm_calibration_estimate(int model, const double groups[GM_CAL_GROUPS], gm_c
     double z[GM_CAL_GROUPS];
     for (int g = 0; g < GM_CAL_GROUPS; g++)
         z[g] = groups[g] / gm_cal_scale[g];
-    double cut = 60.0 * h * h; /* exp(-30): no weight */
-    for (size_t r = 0; r < gm_cal_table_rows && h > 0; r++) {
-        const gm_cal_row *row = &gm_cal_table[r];
+    /* Two passes: every squared distance first (a plain loop the compiler
+     * vectorises), then the weights of the rows within exp(-14) of the
+     * nearest (farther rows change the averages by less than 1e-6 each;
+     * skipping their exp is most of the cost).  Weights are relative to the
+     * nearest row, so a far extrapolation does not underflow. */
+    double d2s[GM_CAL_MAX_ROWS];
+    size_t rows = gm_cal_table_rows < GM_CAL_MAX_ROWS ? gm_cal_table_rows : GM_CAL_MAX_ROWS;
+    double d2_min = INFINITY;
+    for (size_t r = 0; r < rows; r++) {
+        const double *x = gm_cal_table[r].groups; /* the table holds scaled groups */
         double d2 = 0;
-        for (int g = 0; g < GM_CAL_GROUPS; g++) {
-            double d = z[g] - row->groups[g] / gm_cal_scale[g];
-            d2 += d * d;
-        }
-        if (d2 > cut)
+        for (int g = 0; g < GM_CAL_GROUPS; g++)
+            d2 += (z[g] - x[g]) * (z[g] - x[g]);
+        d2s[r] = d2;
+        d2_min = d2 < d2_min ? d2 : d2_min;
+    }
+    double limit = d2_min + 28.0 * h * h, inv = 0.5 / (h * h);
+    for (size_t r = 0; r < rows && h > 0; r++) {
+        if (d2s[r] > limit)
             continue;
-        double w = exp(-0.5 * d2 / (h * h));
+        double w = exp(-(d2s[r] - d2_min) * inv);
         w_all += w;
         w2_all += w * w;
+        const double *ys = gm_cal_table[r].log_dev[m];
         for (int q = 0; q < GM_CAL_QUANTITIES; q++) {
-            double y = row->log_dev[m][q];
-            if (isnan(y))
+            if (isnan(ys[q]))
                 continue;
             sw[q] += w;
-            sy[q] += w * y;
-            syy[q] += w * y * y;
+            sy[q] += w * ys[q];
+            syy[q] += w * ys[q] * ys[q];
         }
     }
     out->available = 0;

@@ -33,6 +33,10 @@
  *   8 ln T      collision-weighted mean ln(T_k / T_i) (HCS temperatures) */
 #define GM_CAL_GROUPS 9
 
+/* Most rows a compiled map may hold (the estimate keeps one distance per
+ * row on the stack: 32 KiB). */
+#define GM_CAL_MAX_ROWS 4096
+
 /* The quantities estimated. */
 enum { GM_CAL_TEMPERATURES = 0, GM_CAL_D = 1, GM_CAL_MSD = 2, GM_CAL_QUANTITIES = 3 };
 
@@ -57,7 +61,7 @@ size_t gm_calibration_rows(void);
 /* ---- the compiled table (calibration_table.c) -------------------------- */
 
 typedef struct gm_cal_row {
-    double groups[GM_CAL_GROUPS];
+    double groups[GM_CAL_GROUPS]; /* each divided by gm_cal_scale */
     /* ln(|deviation| + GM_CAL_FLOOR) per model and quantity; NAN: not measured */
     double log_dev[2][GM_CAL_QUANTITIES];
 } gm_cal_row;

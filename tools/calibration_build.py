@@ -147,6 +147,8 @@ def kernel_loo(X, Y, h):
 
 
 def build_table(rows, table_path):
+    if len(rows) > 4096:  # GM_CAL_MAX_ROWS
+        raise SystemExit("calibration: %d rows, more than GM_CAL_MAX_ROWS" % len(rows))
     ng = len(GROUPS)
     scale = []
     for g in range(ng):
@@ -176,7 +178,7 @@ def build_table(rows, table_path):
         for m in MODELS:
             devs.append("{" + ", ".join(num(log_dev(r["dev"][m][q])) if r["dev"][m][q] is not None
                                         else "NAN" for q in QUANTITIES) + "}")
-        lines.append("    {{%s}, {%s}}," % (", ".join(num(g) for g in r["groups"]),
+        lines.append("    {{%s}, {%s}}," % (", ".join(num(g / sc) for g, sc in zip(r["groups"], scale)),
                                            ", ".join(devs)))
     lines.append("};")
     lines.append("const size_t gm_cal_table_rows = sizeof gm_cal_table / sizeof gm_cal_table[0];")
