@@ -182,7 +182,7 @@ validation: $(BINDIR)/granmix
 # DSMC runs over mixtures, tools/calibration_campaign.py: 320 map points and
 # 60 held out, 12000 particles x 6 replicas each, about 3 minutes on 2 cores),
 # then the map compiled into core/calibration_table.c
-# (tools/calibration_build.py).  CAMPAIGN_FRESH=1 reruns every simulation
+# (tools/calibration_build.py) and the OpenAPI examples refreshed (they show meta.model).  CAMPAIGN_FRESH=1 reruns every simulation
 # instead of resuming the committed data.
 CAL_DIR := data/calibration
 .PHONY: validation-map
@@ -194,7 +194,7 @@ validation-map: $(BINDIR)/granmix
 	  --particles 12000 --replicas 6
 	python3 tools/calibration_build.py $(BINDIR) $(CAL_DIR)/map.jsonl core/calibration_table.c \
 	  $(CAL_DIR)/map_deviations.json
-	$(MAKE) --no-print-directory all
+	$(MAKE) --no-print-directory all openapi
 	bash tests/scripts/test_calibration.sh | tail -n 3
 # ---- end of simulation ----------------------------------------------------------
 
