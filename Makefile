@@ -182,8 +182,9 @@ validation: $(BINDIR)/granmix
 # DSMC runs over mixtures, tools/calibration_campaign.py: 320 map points and
 # 60 held out, 12000 particles x 6 replicas each, about 3 minutes on 2 cores),
 # then the map compiled into core/calibration_table.c
-# (tools/calibration_build.py) and the OpenAPI examples refreshed (they show meta.model).  CAMPAIGN_FRESH=1 reruns every simulation
-# instead of resuming the committed data.
+# (tools/calibration_build.py) and the OpenAPI examples refreshed (they show
+# meta.model).  CAMPAIGN_FRESH=1 reruns every simulation instead of resuming
+# the committed data.
 CAL_DIR := data/calibration
 .PHONY: validation-map
 validation-map: $(BINDIR)/granmix

@@ -467,56 +467,63 @@ smooth spheres the exact D exceeds the first Chapman-Enskog approximation
 
 DISCUSSION = """## Where the theory deviates
 
-The theory closes its equations with Maxwellian velocity and spin
+The paper's model closes its equations with Maxwellian velocity and spin
 distributions, uncorrelated with each other, and assumes an exponential
 velocity memory in the reduced time (its D is T tau_v/m with tau_v from the
-initial slope of the autocorrelation).  The simulation assumes neither.
-Reading the tables below:
+initial slope of the autocorrelation).  The extended model
+(docs/theory.md) keeps the temperatures and adds the precession of the
+velocity about the spin: the mean collisional force on a spinning rough
+particle has a part kappa v x w, so the velocity across the spin turns and
+dephases, and the memory is one third along the spin and two thirds
+across it.  The simulation assumes neither.  Reading the tables below:
 
 - **Moderate inelasticity, moderate mass ratios** (Fig. 3, Fig. 4, the
   binary not in the paper, the q = 0 and smooth mixtures): temperature
-  ratios within 1-3 % (several error bars, so real but small), cooling
-  within 1 %; the MSD 1-8 % below the theory, the gap growing with time
-  (the smooth mixture: within 1 %); D from the autocorrelation 1-9 %
-  below.  For the binary not in the
-  paper (eps = 0.9, beta = 0.7) the ratios agree within 1 % and the MSD
-  falls 1.4-6 % below the theory between t = tau0/3 and 20 tau0: the
-  statistical error plus a few percent.
-- **The elastic rough gas** conserves energy exactly, has no cooling, and
-  D about 3 % below the theory: at eps = beta = 1 the theory's exponential
-  memory is not exact.  The smooth elastic gas checks the simulation
-  against the known ~2 % excess of the exact D over the first
-  Chapman-Enskog approximation.
+  ratios within 1-3 %, cooling within 1 %; the paper's MSD 1-8 % above the
+  simulation, the extended model's within 0.5-5 % (the smooth mixture has
+  no spin coupling: both models are the same there).
+- **The elastic rough gas**: the paper's D is 3 % above the simulation;
+  the precession accounts for it (extended: -0.3 % D, +0.8 % MSD).  The
+  smooth elastic gas checks the simulation against the known ~2 % excess
+  of the exact D over the first Chapman-Enskog approximation, which both
+  models keep (neither goes beyond first Sonine).
+- **A very heavy rough tracer** (m = 100 in a gas of m = 1) spins with
+  T_rot/T_tr = 550: its velocity precesses about 11 radians per memory
+  time, so only the component along the spin keeps its memory.  The
+  paper's MSD is 4 times the simulated one (-75 %); the extended model's
+  is 11 % above it at t = tau0 and 28 % above at 10 tau0, the rest being
+  the tracer's temperatures, which drift away from the theory's HCS in the
+  simulation (T_tr -14 %, T_rot/T_tr -22 % by 10 tau0) and are the same in
+  both models.  The lighter rough tracer (m = 10): both within 2.5-6 %.
+  An independent test-particle Monte-Carlo (tools/tracer_check.py, written
+  from the collision rule alone) agrees with this simulation's tracer
+  within 1 % +- 1.4 % in the same spinning regime: the deviation is
+  physics, not a bug of the simulation.
 - **Strong inelasticity and large mass ratios** (Fig. 1 and Fig. 2,
-  eps = 0.5, phi = 0.31): temperature ratios off by 2-10 %, the gas cools
-  faster than predicted (T(t = 10^4) 7-12 % lower), and the MSD is well
-  below the theory: by a quarter for the light species of Fig. 1 at
-  t = 10^4, less for the heavier species and at beta = -0.5 or 0.9.  At
+  eps = 0.5, phi = 0.31): temperature ratios off by 2-31 % (the same in
+  both models: their HCS is Maxwellian), the gas cools 7-12 % faster than
+  predicted, and the MSD is below both models: by 26.5 % (paper) and 19 %
+  (extended) for the light species of Fig. 1 at t = 10^4.  At
   beta = -0.5 the light species' T_rot/T_tr is 31 % below the Maxwellian
-  value: the theory's HCS ratio is not the simulated one, and the
-  simulation relaxes away from it.
+  value.  These gaps need the non-Maxwellian HCS (cumulants a20, a02, a11)
+  that neither model has.
 - **eps = 1, beta = 0** and **nearly smooth particles** (beta = -0.9):
-  T_rot/T_tr within 1-4 % even at T_rot/T_tr = 53; the MSD and D close to
-  the theory.
-- **A very heavy rough tracer** (m = 100 in a gas of m = 1) is where the
-  theory fails: its HCS has T_rot/T_tr = 550, so the tracer spins so fast
-  that every collision's tangential impulse kicks it sideways, with the
-  same sense while the spin persists (a Magnus-like precession of the
-  velocity about the spin axis, which the exponential memory cannot
-  describe: the simulated autocorrelation dips close to zero after a
-  fraction of tau_v and recovers).  Its simulated MSD is a quarter of the
-  theory's, and its temperatures drift from the theory's HCS.  The lighter
-  rough tracer (m = 10) shows none of this: its temperatures within 0.5 %,
-  its MSD and D 2.5-6 % below the theory.
-- **A start far from the HCS** (given temperatures, the theory's ODE
-  path): the temperature ratios during the relaxation differ by up to 6 %,
-  and the MSD of the heavier species is up to 10 % below the theory.
+  T_rot/T_tr within 1-4 % even at T_rot/T_tr = 53; both models' MSD and D
+  within 3 %.
+- **A start far from the HCS** (given temperatures, the ODE path): the
+  temperature ratios during the relaxation differ by up to 6 %, the MSD of
+  the heavier species is up to 10 % below; the extended model is not
+  applied from a given start (the answer says so), so both columns agree.
 
-These agree with what an independent DSMC found (model.md, "Notes for the
-simulation"): temperatures within about 1 % and MSD a few percent low at
-eps = 0.9; D about 2.5 % low for eps = beta = 1; at the Fig. 1 mixture
-temperature ratios 3-10 % off, faster cooling and the light species' MSD
-about 25 % lower at t = 1000.
+These agree with what an independent DSMC found: temperatures within
+about 1 % and MSD a few percent low at eps = 0.9; D about 2.5 % low for
+eps = beta = 1; at the Fig. 1 mixture temperature ratios 3-10 % off,
+faster cooling and the light species' MSD about 25 % lower at t = 1000.
+
+Every answer carries `meta.model.expected_deviation`, read off a
+calibration map of other simulations (docs/theory.md); the table above
+("The expected deviation the service reports") compares it with the
+deviations measured here.
 """
 
 
