@@ -59,7 +59,8 @@ typedef struct gm_scene {
     unsigned want;            /* GM_WANT_* flags */
     double tolerance;         /* relative tolerance of the numerical path */
     gm_integrator integrator; /* for the numerical path */
-    gm_model model;           /* GM_MODEL_PAPER unless asked */
+    gm_model model;           /* GM_MODEL_PAPER unless asked; the solve sets it to
+                                 the model actually used (paper from a given start) */
     double deadline;          /* gm_clock_seconds() value past which the
                                  solve gives up with GM_EBUDGET; 0: none */
     /* Optional starting guess of the HCS solver (length n_species each,
