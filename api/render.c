@@ -190,10 +190,13 @@ static void gm_model_warnings(const gm_request *req, const gm_cal_estimate *est,
             continue;
         char line[GM_WARNING_SIZE + 256];
         snprintf(line, sizeof line,
-                 "model \"%s\": species \"%s\" is expected to deviate from the simulation by "
-                 "%s; check with /v1/simulate (this request plus \"simulation\": {}), or try "
-                 "\"model\": \"extended\"",
-                 s->model == GM_MODEL_EXTENDED ? "extended" : "paper", gm_request_name(req, k), w);
+                 "species \"%s\" is expected to deviate from the simulation by %s (the %s "
+                 "model, meta.model); check with /v1/simulate (the same request with a "
+                 "\"simulation\" object added)%s",
+                 gm_request_name(req, k), w,
+                 s->model == GM_MODEL_EXTENDED ? "extended" : "paper's",
+                 s->model == GM_MODEL_EXTENDED ? "" : ", or try the extended model (\"model\" "
+                                                      "set to \"extended\")");
         if (*n_written > 0)
             gm_buf_putc(b, ',');
         gm_json_put_string(b, line);

@@ -46,8 +46,7 @@ void gm_calibration_estimate(int model, const double groups[GM_CAL_GROUPS], gm_c
 {
     int m = model == 1 ? 1 : 0;
     double h = gm_cal_bandwidth[m];
-    double sw[GM_CAL_QUANTITIES] = {0}, sy[GM_CAL_QUANTITIES] = {0},
-           syy[GM_CAL_QUANTITIES] = {0};
+    double sw[GM_CAL_QUANTITIES] = {0}, sy[GM_CAL_QUANTITIES] = {0}, syy[GM_CAL_QUANTITIES] = {0};
     double w_all = 0, w2_all = 0;
     double z[GM_CAL_GROUPS];
     for (int g = 0; g < GM_CAL_GROUPS; g++)
@@ -95,8 +94,8 @@ void gm_calibration_estimate(int model, const double groups[GM_CAL_GROUPS], gm_c
         double mean = sy[q] / sw[q];
         double var = syy[q] / sw[q] - mean * mean;
         double n_eff = out->neighbours;
-        double s2 = ((var > 0 ? var : 0) * n_eff + gm_cal_loo_rms[m] * gm_cal_loo_rms[m]) /
-                    (n_eff + 1.0);
+        double s2 =
+            ((var > 0 ? var : 0) * n_eff + gm_cal_loo_rms[m] * gm_cal_loo_rms[m]) / (n_eff + 1.0);
         double sd = sqrt(s2);
         double value = exp(mean) - GM_CAL_FLOOR;
         out->value[q] = value > 0 ? value : 0;

@@ -68,8 +68,8 @@ typedef struct gm_cal_row {
 
 extern const gm_cal_row gm_cal_table[];
 extern const size_t gm_cal_table_rows;
-extern const double gm_cal_scale[GM_CAL_GROUPS];      /* per-group scale of the distance */
-extern const double gm_cal_bandwidth[2]; /* kernel width per model, in scaled units */
+extern const double gm_cal_scale[GM_CAL_GROUPS]; /* per-group scale of the distance */
+extern const double gm_cal_bandwidth[2];         /* kernel width per model, in scaled units */
 /* Leave-one-out rms error of the estimate of ln(|dev| + floor) over the
  * map, per model: the spread a prediction has where few map points are
  * near (the local spread is shrunk towards it with the weight of one

@@ -298,9 +298,9 @@ static int solve_given(gm_scene *s, gm_error *err)
             s->cooling_rate_rot[k] = NAN;
     transport_at_start(s);
     if (s->model == GM_MODEL_EXTENDED) {
-        gm_scene_warn(s, "model \"extended\": its corrections to the velocity memory are "
-                         "derived for the homogeneous cooling state; from a given start the "
-                         "answer is the paper's model");
+        gm_scene_warn(s, "the extended model corrects the velocity memory in the homogeneous "
+                         "cooling state only; from a given start the answer is the paper's "
+                         "model");
         s->model = GM_MODEL_PAPER; /* the model the answer is: meta.model says so */
     }
     s->cooling_rate = NAN;

@@ -169,6 +169,7 @@ def build_table(rows, table_path):
              " * do not edit (make validation-map regenerates it).  %d species rows of %d "
              "simulations. */" % (len(rows), len({r["id"] for r in rows})),
              "#include <math.h>", "", '#include "calibration.h"', "",
+             "/* clang-format off */",
              "const gm_cal_row gm_cal_table[] = {"]
 
     def num(x):
@@ -187,6 +188,7 @@ def build_table(rows, table_path):
     lines.append("const double gm_cal_bandwidth[2] = {%s};" %
                  ", ".join(num(bandwidth[m]) for m in MODELS))
     lines.append("const double gm_cal_loo_rms[2] = {%s};" % ", ".join(num(loo[m]) for m in MODELS))
+    lines.append("/* clang-format on */")
     with open(table_path, "w") as f:
         f.write("\n".join(lines) + "\n")
 

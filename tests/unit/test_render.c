@@ -220,8 +220,8 @@ static void test_problem_documents(void **state)
 static const char *const species_keys_msd[] = {
     "name", "T_tr", "T_rot", "cooling_rate_tr", "cooling_rate_rot", "tau_v", "D", "msd"};
 static const char *const meta_keys_hcs[] = {
-    "version",          "endpoint",  "method",         "start", "pair_correlation",
-    "packing_fraction", "tolerance", "error_estimate", "hcs",   "warnings"};
+    "version",   "endpoint",       "method", "start", "pair_correlation", "packing_fraction",
+    "tolerance", "error_estimate", "hcs",    "model", "warnings"};
 
 static void test_response_msd(void **state)
 {
@@ -248,7 +248,27 @@ static void test_response_msd(void **state)
     assert_true(cJSON_GetArrayItem(times, 40)->valuedouble == 1e6);
     assert_int_equal(cJSON_GetArraySize(get(doc, "msd_total")), 41);
     const cJSON *meta = get(doc, "meta");
-    expect_keys(meta, meta_keys_hcs, 10);
+    expect_keys(meta, meta_keys_hcs, 11);
+    /* meta.model: the paper's model, an estimate per quantity for the worst
+     * species and for each species, finite and >= 0 */
+    const cJSON *model = get(meta, "model");
+    static const char *const model_keys[] = {"name", "expected_deviation", "species", "map_rows",
+                                             "definition"};
+    expect_keys(model, model_keys, 5);
+    assert_string_equal(get(model, "name")->valuestring, "paper");
+    static const char *const quantities[] = {"temperatures", "D", "msd"};
+    expect_keys(get(model, "expected_deviation"), quantities, 3);
+    assert_int_equal(cJSON_GetArraySize(get(model, "species")), 3);
+    const cJSON *msp;
+    cJSON_ArrayForEach (msp, get(model, "species")) {
+        for (size_t q = 0; q < 3; q++) {
+            const cJSON *e = get(msp, quantities[q]);
+            assert_true(cJSON_IsNumber(get(e, "value")) && get(e, "value")->valuedouble >= 0);
+            assert_true(cJSON_IsNumber(get(e, "uncertainty")) &&
+                        get(e, "uncertainty")->valuedouble >= 0);
+        }
+    }
+    assert_true(get(model, "map_rows")->valuedouble > 100);
     assert_string_equal(get(meta, "version")->valuestring, GM_VERSION);
     assert_string_equal(get(meta, "endpoint")->valuestring, "msd");
     assert_string_equal(get(meta, "method")->valuestring, "closed-form");
