@@ -77,6 +77,8 @@ static const char *const gm_cal_words[GM_CAL_QUANTITIES] = {"temperatures", "D",
 
 /* Threshold above which a warning names the species and the quantity. */
 #define GM_MODEL_WARN_DEVIATION 0.10
+/* Species named in warnings at most; the rest are counted in one more. */
+#define GM_MODEL_WARN_SPECIES 8
 /* Fewer effective map points than this near a request: an extrapolation. */
 #define GM_MODEL_FEW_NEIGHBOURS 2.0
 
@@ -170,6 +172,7 @@ static void gm_model_warnings(const gm_request *req, const gm_cal_estimate *est,
     const gm_scene *s = req->scene;
     char w[GM_WARNING_SIZE];
     int sparse = 0;
+    size_t named = 0, more = 0;
     for (size_t k = 0; k < s->mix->n; k++) {
         if (!est[k].available)
             continue;
@@ -188,6 +191,11 @@ static void gm_model_warnings(const gm_request *req, const gm_cal_estimate *est,
         }
         if (used == 0)
             continue;
+        if (named == GM_MODEL_WARN_SPECIES) {
+            more++;
+            continue;
+        }
+        named++;
         char line[GM_WARNING_SIZE + 256];
         snprintf(line, sizeof line,
                  "species \"%s\" is expected to deviate from the simulation by %s (the %s "
@@ -197,6 +205,17 @@ static void gm_model_warnings(const gm_request *req, const gm_cal_estimate *est,
                  s->model == GM_MODEL_EXTENDED ? "extended" : "paper's",
                  s->model == GM_MODEL_EXTENDED ? "" : ", or try the extended model (\"model\" "
                                                       "set to \"extended\")");
+        if (*n_written > 0)
+            gm_buf_putc(b, ',');
+        gm_json_put_string(b, line);
+        (*n_written)++;
+    }
+    if (more > 0) {
+        char line[160];
+        snprintf(line, sizeof line,
+                 "%zu more species are expected to deviate from the simulation by more than "
+                 "10 %% (meta.model.species)",
+                 more);
         if (*n_written > 0)
             gm_buf_putc(b, ',');
         gm_json_put_string(b, line);
