@@ -179,8 +179,8 @@ validation: $(BINDIR)/granmix
 	python3 tools/validation.py $(BINDIR) docs/validation.md
 
 # make validation-map: the calibration campaign behind meta.model (seeded
-# DSMC runs over mixtures, tools/calibration_campaign.py: 320 map points and
-# 60 held out, 12000 particles x 6 replicas each, about 3 minutes on 2 cores),
+# DSMC runs over mixtures, tools/calibration_campaign.py: 640 map points and
+# 60 held out, 12000 particles x 6 replicas each, 420 CPU seconds in all),
 # then the map compiled into core/calibration_table.c
 # (tools/calibration_build.py) and the OpenAPI examples refreshed (they show
 # meta.model).  CAMPAIGN_FRESH=1 reruns every simulation instead of resuming
@@ -189,7 +189,7 @@ CAL_DIR := data/calibration
 .PHONY: validation-map
 validation-map: $(BINDIR)/granmix
 	@if [ "$(CAMPAIGN_FRESH)" = 1 ]; then rm -f $(CAL_DIR)/map.jsonl $(CAL_DIR)/heldout.jsonl; fi
-	python3 tools/calibration_campaign.py $(BINDIR) $(CAL_DIR)/map.jsonl --points 320 --seed 1 \
+	python3 tools/calibration_campaign.py $(BINDIR) $(CAL_DIR)/map.jsonl --points 640 --seed 1 \
 	  --particles 12000 --replicas 6
 	python3 tools/calibration_campaign.py $(BINDIR) $(CAL_DIR)/heldout.jsonl --points 60 --seed 2 \
 	  --particles 12000 --replicas 6

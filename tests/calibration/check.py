@@ -10,7 +10,7 @@ and quantity, the service's meta.model estimate (the map interpolated at
 that mixture) must bracket the measured deviation within a factor 2 plus 2
 percentage points:  est/2 - 0.02 <= |measured| <= 2 est + 0.02.  Each
 failure is listed; the suite fails when more than (1 - F) of the checks
-fail (F = 0.9 by default, the share stated in docs/theory.md), and also
+fail (F = 0.93 by default; docs/theory.md states the share reached), and also
 when any species lacks an estimate.  Every answer's meta.model must also
 be well formed (value and uncertainty finite and >= 0).
 Ends with "N passed, M failed"."""
@@ -26,7 +26,7 @@ import calibration_build as CB  # noqa: E402
 args = [a for a in sys.argv[1:] if not a.startswith("--")]
 BIN = args[0] if args else os.path.join(ROOT, "bin")
 HELD = args[1] if len(args) > 1 else os.path.join(ROOT, "data", "calibration", "heldout.jsonl")
-MIN_FRACTION = 0.9
+MIN_FRACTION = 0.93
 if "--min-fraction" in sys.argv:
     MIN_FRACTION = float(sys.argv[sys.argv.index("--min-fraction") + 1])
 
