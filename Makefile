@@ -168,6 +168,14 @@ $(BUILD)/bench/bench: bench/bench.c $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
 bench: all $(BUILD)/bench/bench
 	@$(MAKE) --no-print-directory deps DEB_ALL="$(DEB_BENCH)"
 	bash bench/run.sh $(BUILD)/bench/bench $(BINDIR)
+# make bench-model: what meta.model (the calibration map's estimate) costs
+# beside the whole answer (bench/model_cost.c; a few seconds).
+.PHONY: bench-model
+$(BUILD)/bench/model_cost: bench/model_cost.c $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $< $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
+bench-model: $(BUILD)/bench/model_cost
+	$(BUILD)/bench/model_cost
 # ---- end of benchmarks ----------------------------------------------------------
 
 # ---- simulation (core/dsmc.c, issue 6) -----------------------------------------

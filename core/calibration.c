@@ -56,31 +56,34 @@ void gm_calibration_estimate(int model, const double groups[GM_CAL_GROUPS], gm_c
      * nearest (farther rows change the averages by less than 1e-6 each;
      * skipping their exp is most of the cost).  Weights are relative to the
      * nearest row, so a far extrapolation does not underflow. */
-    double d2s[GM_CAL_MAX_ROWS];
+    float zf[GM_CAL_GROUPS];
+    for (int g = 0; g < GM_CAL_GROUPS; g++)
+        zf[g] = (float)z[g];
+    float d2s[GM_CAL_MAX_ROWS];
     size_t rows = gm_cal_table_rows < GM_CAL_MAX_ROWS ? gm_cal_table_rows : GM_CAL_MAX_ROWS;
-    double d2_min = INFINITY;
+    float d2_min = INFINITY;
     for (size_t r = 0; r < rows; r++) {
-        const double *x = gm_cal_table[r].groups; /* the table holds scaled groups */
-        double d2 = 0;
+        const float *x = gm_cal_table[r].groups; /* the table holds scaled groups */
+        float d2 = 0;
         for (int g = 0; g < GM_CAL_GROUPS; g++)
-            d2 += (z[g] - x[g]) * (z[g] - x[g]);
+            d2 += (zf[g] - x[g]) * (zf[g] - x[g]);
         d2s[r] = d2;
         d2_min = d2 < d2_min ? d2 : d2_min;
     }
-    double limit = d2_min + 28.0 * h * h, inv = 0.5 / (h * h);
+    float limit = d2_min + (float)(28.0 * h * h), inv = (float)(0.5 / (h * h));
     for (size_t r = 0; r < rows && h > 0; r++) {
         if (d2s[r] > limit)
             continue;
-        double w = exp(-(d2s[r] - d2_min) * inv);
+        double w = expf(-(d2s[r] - d2_min) * inv);
         w_all += w;
         w2_all += w * w;
-        const double *ys = gm_cal_table[r].log_dev[m];
+        const float *ys = gm_cal_table[r].log_dev[m];
         for (int q = 0; q < GM_CAL_QUANTITIES; q++) {
             if (isnan(ys[q]))
                 continue;
             sw[q] += w;
             sy[q] += w * ys[q];
-            syy[q] += w * ys[q] * ys[q];
+            syy[q] += w * (double)ys[q] * ys[q];
         }
     }
     out->available = 0;

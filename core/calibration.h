@@ -60,10 +60,13 @@ size_t gm_calibration_rows(void);
 
 /* ---- the compiled table (calibration_table.c) -------------------------- */
 
+/* Single precision: the estimate is good to tens of percent, and half the
+ * bytes keep the whole map in the fast caches (the estimate reads every
+ * row of it for every species of every answer). */
 typedef struct gm_cal_row {
-    double groups[GM_CAL_GROUPS]; /* each divided by gm_cal_scale */
+    float groups[GM_CAL_GROUPS]; /* each divided by gm_cal_scale */
     /* ln(|deviation| + GM_CAL_FLOOR) per model and quantity; NAN: not measured */
-    double log_dev[2][GM_CAL_QUANTITIES];
+    float log_dev[2][GM_CAL_QUANTITIES];
 } gm_cal_row;
 
 extern const gm_cal_row gm_cal_table[];

@@ -174,12 +174,16 @@ def build_table(rows, table_path):
 
     def num(x):
         return repr(float(x))
+
+    def f32(x):  # the table is single precision (calibration.h)
+        t = "%.9g" % x
+        return t + ("f" if any(ch in t for ch in ".e") else ".0f")
     for r in rows:
         devs = []
         for m in MODELS:
-            devs.append("{" + ", ".join(num(log_dev(r["dev"][m][q])) if r["dev"][m][q] is not None
+            devs.append("{" + ", ".join(f32(log_dev(r["dev"][m][q])) if r["dev"][m][q] is not None
                                         else "NAN" for q in QUANTITIES) + "}")
-        lines.append("    {{%s}, {%s}}," % (", ".join(num(g / sc) for g, sc in zip(r["groups"], scale)),
+        lines.append("    {{%s}, {%s}}," % (", ".join(f32(g / sc) for g, sc in zip(r["groups"], scale)),
                                            ", ".join(devs)))
     lines.append("};")
     lines.append("const size_t gm_cal_table_rows = sizeof gm_cal_table / sizeof gm_cal_table[0];")
