@@ -79,8 +79,11 @@ static const char *const gm_cal_words[GM_CAL_QUANTITIES] = {"temperatures", "D",
 #define GM_MODEL_WARN_DEVIATION 0.10
 /* Species named in warnings at most; the rest are counted in one more. */
 #define GM_MODEL_WARN_SPECIES 8
-/* Fewer effective map points than this near a request: an extrapolation. */
-#define GM_MODEL_FEW_NEIGHBOURS 2.0
+/* Fewer effective map points than this near a request: an extrapolation.
+ * On the held-out simulations the estimate brackets the measured deviation
+ * in 83 % of the checks below 3 effective neighbours, 93 % from 3 to 5 and
+ * 99 % above (docs/theory.md). */
+#define GM_MODEL_FEW_NEIGHBOURS 3.0
 
 static const char *const gm_group_names[GM_CAL_GROUPS] = {
     "eps", "beta", "ln_mass_ratio", "ln_size_ratio", "inertia", "packing_fraction",
