@@ -98,8 +98,9 @@ static gm_mixture *tracer_mixture(void)
 
 /* The transverse force: 4 pi <Theta (u.e) Delta v> across v has the closed
  * form (2 pi / 3) (eta / m_k) v x (sigma_k w / 2), in units of n sigma^2
- * g2; it is kappa_k v x w once multiplied by n sigma_ki^2 g2.  The issue's
- * numbers are this divided by 4 pi: -6.37e-4 along w x v. */
+ * g2; it is kappa_k v x w once multiplied by n sigma_ki^2 g2.  Divided by
+ * 4 pi (the kernel-weighted mean Delta v of docs/theory.md): -6.37e-4 along
+ * w x v. */
 static void test_transverse_force(void **state)
 {
     (void)state;
