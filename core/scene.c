@@ -15,6 +15,7 @@
 #include "limits.h"
 #include "msd.h"
 #include "extended.h"
+#include "sonine2.h"
 #include "transport.h"
 
 double gm_clock_seconds(void)
@@ -139,7 +140,16 @@ static void extended_memory(gm_scene *s, double *tau_par, double *tau_perp)
     for (size_t k = 0; k < mix->n; k++) {
         gm_precession pr;
         gm_precession_eval(mix, k, s->T_tr, s->T_rot, s->cooling_rate_rot[k], s->tau_v[k], &pr);
-        s->tau_v[k] *= pr.ratio;
+        /* beyond first Sonine: the speed dependence of the collision rate
+         * (sonine2.h); a correction of its own order, so the two multiply */
+        gm_sonine2 s2;
+        gm_sonine2_eval(mix, k, s->T_tr, s->T_rot, 1.0 / s->tau_v[k], &s2);
+        if (!s2.usable)
+            gm_scene_warn(s,
+                          "the second-Sonine correction of species %zu is not usable here "
+                          "(its projection is not definite); the first-Sonine memory is kept",
+                          k);
+        s->tau_v[k] *= pr.ratio * s2.factor;
         s->D[k] = s->T_tr[k] * s->tau_v[k] / mix->mass[k];
         tau_par[k] = s->tau_v[k] * pr.tau_par;
         tau_perp[k] = s->tau_v[k] * pr.tau_perp;

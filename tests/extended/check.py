@@ -8,12 +8,18 @@ Checks: "model": "paper" gives the bytes of a request without "model"; the
 extended answer has the same temperatures and cooling rates, and tau_v, D
 and the MSD as the formula says (1e-9 relative) on rough mixtures, binaries,
 a tracer and per-pair values; smooth and q = 0 mixtures give the paper's
-numbers.  Ends with "N passed, M failed"."""
+temperatures and the paper's memory times the second-Sonine factor.  That
+factor (docs/theory.md, section 2b) is re-implemented here with numpy and
+other quadrature rules than core/sonine2.c (4-point and 3-point
+Gauss-Hermite, 6 x 10 points over the contact vector, 40 radial points), all
+exact for its polynomial parts.  Ends with "N passed, M failed"."""
 import json
 import math
 import os
 import subprocess
 import sys
+
+import numpy as np
 
 BIN = os.path.join(sys.argv[1] if len(sys.argv) > 1 else "bin", "granmix")
 passed = failed = 0
@@ -105,6 +111,87 @@ def extended_taus(req, th):
     return out
 
 
+def pair_consts(req, th, k, i):
+    """alpha/m_k, eta/m_k and n_i sigma_ki^2 g2_ki of the pair (k, i)."""
+    n, m, sig, dens, q, eps, beta, phi, s2 = pair_tables(req)
+    mki = m[k] * m[i] / (m[k] + m[i])
+    qki = 0.0 if q[k] == 0 or q[i] == 0 else q[k] * q[i] * (m[k] + m[i]) / (q[k] * m[k] + q[i] * m[i])
+    alpha = mki * (1 + eps[k][i])
+    eta = mki * qki * (1 + beta[k][i]) / (1 + qki)
+    ski = (sig[k] + sig[i]) / 2
+    g2 = 1 / (1 - phi) + sig[k] * sig[i] * math.pi * s2 / (4 * ski * (1 - phi) ** 2)
+    if req.get("pair_correlation") == "dilute":
+        g2 = 1.0
+    return alpha / m[k], eta / m[k], dens[i] * ski ** 2 * g2
+
+
+def gh_prob(npts):
+    x, w = np.polynomial.hermite_e.hermegauss(npts)
+    return x, w / w.sum()
+
+
+def sonine2_factor(req, th, k):
+    """D_2 / D_1 of species k: the projection of the tagged-particle
+    operator (collisions with Maxwellian partners and spins, and the
+    anti-drag of the reduced frame) on v and v (v^2/(2 theta) - 5/2)."""
+    n, m, sig, dens, q, eps, beta, phi, s2 = pair_tables(req)
+    sk = th["species"]
+    thk = sk[k]["T_tr"] / m[k]
+    xr, wr = gh_prob(4)
+    xw, ww = gh_prob(3)
+    xc, wc = np.polynomial.legendre.leggauss(6)
+    xc, wc = 0.5 * (xc + 1), 0.5 * wc
+    phis = 2 * math.pi * np.arange(10) / 10
+    M = np.zeros(4)
+    tad = 0.0
+    for i in range(n):
+        a, b, pre = pair_consts(req, th, k, i)
+        if pre == 0:
+            continue
+        thi = sk[i]["T_tr"] / m[i]
+        su2 = thk + thi
+        su = math.sqrt(su2)
+        mu, sr = thk / su2, math.sqrt(thk * thi / su2)
+        sw2 = 0.0
+        for j in (k, i):
+            if sk[j]["T_rot"] is not None and q[j] > 0:
+                sw2 += sk[j]["T_rot"] / (q[j] * m[j])
+        sw = math.sqrt(sw2) if b != 0 else 0.0
+        tad += 4 * math.sqrt(2 * math.pi) / 3 * pre * math.sqrt(su2) * (a + b)
+        # grids: contact vectors (cos, phi), spins W (3^3), r (4^3)
+        C, P = np.meshgrid(xc, phis, indexing="ij")
+        WC = np.meshgrid(wc, np.ones_like(phis), indexing="ij")[0] * (2 * math.pi / len(phis))
+        ST = np.sqrt(1 - C * C)
+        E = np.stack([ST * np.cos(P), ST * np.sin(P), C], -1).reshape(-1, 3)
+        wE = (WC * C).reshape(-1)
+        Wg = np.stack(np.meshgrid(xw, xw, xw, indexing="ij"), -1).reshape(-1, 3) * sw
+        wW = np.einsum("a,b,c->abc", ww, ww, ww).reshape(-1)
+        R = np.stack(np.meshgrid(xr, xr, xr, indexing="ij"), -1).reshape(-1, 3) * sr
+        wR = np.einsum("a,b,c->abc", wr, wr, wr).reshape(-1)
+        xu, wu = np.polynomial.legendre.leggauss(40)
+        L = 10 * su
+        xu, wu = 0.5 * L * (xu + 1), 0.5 * L * wu
+        for U, wU in zip(xu, wu, strict=True):
+            wrad = wU * 4 * math.pi * U ** 2 * math.exp(-0.5 * U * U / su2) / (2 * math.pi * su2) ** 1.5 * U
+            u = np.array([0.0, 0.0, U])
+            eW = np.cross(E[:, None, :], Wg[None, :, :])          # (nE, nW, 3)
+            dv = (-b * u)[None, None, :] - (a - b) * (U * E[:, 2])[:, None, None] * E[:, None, :] + b * eW
+            v = (mu * u)[None, :] + R                                # (nR, 3)
+            vp = v[None, None, :, :] + dv[:, :, None, :]             # (nE, nW, nR, 3)
+
+            def ps(x):
+                f = np.sum(x * x, -1) / (2 * thk) - 2.5
+                return x, x * f[..., None]
+            p1, p2 = ps(v)
+            q1, q2 = ps(vp)
+            wt = wrad * wE[:, None, None] * wW[None, :, None] * wR[None, None, :]
+            for ab, (pa, qb, pb) in enumerate(((p1, q1, p1), (p1, q2, p2), (p2, q1, p1), (p2, q2, p2))):
+                M[ab] += pre * np.sum(wt * np.sum(pa[None, None] * (qb - pb[None, None]), -1))
+    xh = tad - 1 / sk[k]["tau_v"]
+    M += xh * np.array([3 * thk, 15 * thk, 0.0, 22.5 * thk])
+    return 1 / (1 - M[1] * M[2] / (M[0] * M[3]))
+
+
 def msd_hcs(t, D, tau, tau0):
     if tau0 is None:
         return 6 * D * t - 6 * D * tau * (1 - math.exp(-t / tau))
@@ -158,6 +245,8 @@ for name, base in CASES.items():
     want = extended_taus(req, th)
     worst = 0.0
     for k, (tau, tp, tq) in enumerate(want):
+        f2 = sonine2_factor(req, th, k)
+        tau, tp, tq = tau * f2, tp * f2, tq * f2
         s = ex["species"][k]
         Tm = s["T_tr"] / req["species"][k]["mass"]
         worst = max(worst, abs(s["tau_v"] / tau - 1), abs(s["D"] / (Tm * tau) - 1))
@@ -175,8 +264,18 @@ for name, base in SAME.items():
     _, a = run("msd", req)
     _, b = run("msd", dict(req, model="extended"))
     da, db = json.loads(a), json.loads(b)
-    check("%s: the extended numbers are the paper's, bit for bit" % name,
-          da["species"] == db["species"] and da["msd_total"] == db["msd_total"])
+    same_T = all(x[f] == y[f] for x, y in zip(da["species"], db["species"], strict=True)
+                 for f in ("T_tr", "T_rot", "cooling_rate_tr", "cooling_rate_rot"))
+    worst = 0.0
+    for k, (x, y) in enumerate(zip(da["species"], db["species"], strict=True)):
+        f2 = sonine2_factor(req, da, k)
+        worst = max(worst, abs(y["tau_v"] / (x["tau_v"] * f2) - 1), abs(y["D"] / (x["D"] * f2) - 1))
+        tau = x["tau_v"] * f2
+        Tm = x["T_tr"] / req["species"][k]["mass"]
+        for j, t in enumerate(TIMES):
+            worst = max(worst, abs(y["msd"][j] / msd_hcs(t, Tm * tau, tau, da["tau0"]) - 1))
+    check("%s: the paper's temperatures, and its memory times the second-Sonine factor (worst %.1e)"
+          % (name, worst), same_T and worst < 1e-9, "%.3g" % worst)
 
 print("%d passed, %d failed" % (passed, failed))
 sys.exit(1 if failed else 0)

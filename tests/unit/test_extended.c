@@ -17,6 +17,7 @@
 
 #include "core/dsmc.h"
 #include "core/extended.h"
+#include "core/sonine2.h"
 #include "core/rng.h"
 #include "core/scene.h"
 #include "core_fixtures.h"
@@ -187,8 +188,8 @@ static void test_dephased_fraction(void **state)
     gsl_integration_workspace_free(ws);
 }
 
-/* Where the new terms vanish the extended model is the paper's, byte for
- * byte: smooth particles (beta = -1) and q = 0. */
+/* Where the precession vanishes (smooth particles, beta = -1, and q = 0)
+ * the extended model is the paper's times the second-Sonine factor. */
 static void solve(gm_scene *s, double eps, double beta, double q, gm_model model)
 {
     gm_mixture_set_species(s->mix, 0, 1.0, 1.0, 0.01, q, NULL);
@@ -211,9 +212,18 @@ static void test_reduces_to_paper(void **state)
         gm_scene *a = gm_scene_alloc(2, 6), *b = gm_scene_alloc(2, 6);
         solve(a, cases[c][0], cases[c][1], cases[c][2], GM_MODEL_PAPER);
         solve(b, cases[c][0], cases[c][1], cases[c][2], GM_MODEL_EXTENDED);
-        assert_memory_equal(a->tau_v, b->tau_v, 2 * sizeof(double));
-        assert_memory_equal(a->D, b->D, 2 * sizeof(double));
-        assert_memory_equal(a->msd, b->msd, 12 * sizeof(double));
+        /* no precession: the extended memory is the paper's times the
+         * second-Sonine factor (tested on its own in test_sonine2), and the
+         * temperatures are the paper's bit for bit */
+        assert_memory_equal(a->T_tr, b->T_tr, 2 * sizeof(double));
+        for (size_t k = 0; k < 2; k++) {
+            gm_sonine2 s2;
+            gm_sonine2_eval(a->mix, k, a->T_tr, a->T_rot, 1.0 / a->tau_v[k], &s2);
+            assert_true(s2.usable);
+            double tau = a->tau_v[k] * (1.0 * s2.factor);
+            assert_memory_equal(&tau, &b->tau_v[k], sizeof(double));
+            assert_rel(b->D[k], a->D[k] * s2.factor, 1e-15);
+        }
         gm_scene_free(a);
         gm_scene_free(b);
     }
