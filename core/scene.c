@@ -148,7 +148,13 @@ static void extended_memory(gm_scene *s, double *tau_par, double *tau_perp)
             gm_scene_warn(s,
                           "the second-Sonine correction of species %zu is not usable here "
                           "(its projection is not definite); the first-Sonine memory is kept",
-                          k);
+                          k + 1);
+        else if (fabs(s2.factor - 1.0) > 0.1)
+            gm_scene_warn(s,
+                          "accuracy degraded: the second-Sonine correction of species %zu is "
+                          "%+.0f %% of its diffusion coefficient, beyond the range where the "
+                          "terms it leaves out (third Sonine, spin trial functions) are small",
+                          k + 1, 100.0 * (s2.factor - 1.0));
         s->tau_v[k] *= pr.ratio * s2.factor;
         s->D[k] = s->T_tr[k] * s->tau_v[k] / mix->mass[k];
         tau_par[k] = s->tau_v[k] * pr.tau_par;
