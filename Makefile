@@ -215,6 +215,14 @@ $(BUILD)/bench/metrics_bench: bench/metrics_bench.c $(BUILD)/server/metrics.o $(
 	$(CC) $(CFLAGS) $^ -o $@ $(LDLIBS)
 bench-metrics: $(BUILD)/bench/metrics_bench
 	$(BUILD)/bench/metrics_bench
+# make bench-model: what meta.model (the calibration map's estimate) costs
+# beside the whole answer (bench/model_cost.c; a few seconds).
+.PHONY: bench-model
+$(BUILD)/bench/model_cost: bench/model_cost.c $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $< $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
+bench-model: $(BUILD)/bench/model_cost
+	$(BUILD)/bench/model_cost
 # ---- end of benchmarks ----------------------------------------------------------
 
 # ---- simulation (core/dsmc.c) -----------------------------------------
@@ -224,6 +232,26 @@ bench-metrics: $(BUILD)/bench/metrics_bench
 .PHONY: validation
 validation: $(BINDIR)/granmix
 	python3 tools/validation.py $(BINDIR) docs/validation.md
+
+# make validation-map: the calibration campaign behind meta.model (seeded
+# DSMC runs over mixtures, tools/calibration_campaign.py: 640 map points and
+# 60 held out, 12000 particles x 6 replicas each, 420 CPU seconds in all),
+# then the map compiled into core/calibration_table.c
+# (tools/calibration_build.py) and the OpenAPI examples refreshed (they show
+# meta.model).  CAMPAIGN_FRESH=1 reruns every simulation instead of resuming
+# the committed data.
+CAL_DIR := data/calibration
+.PHONY: validation-map
+validation-map: $(BINDIR)/granmix
+	@if [ "$(CAMPAIGN_FRESH)" = 1 ]; then rm -f $(CAL_DIR)/map.jsonl $(CAL_DIR)/heldout.jsonl; fi
+	python3 tools/calibration_campaign.py $(BINDIR) $(CAL_DIR)/map.jsonl --points 640 --seed 1 \
+	  --particles 12000 --replicas 6
+	python3 tools/calibration_campaign.py $(BINDIR) $(CAL_DIR)/heldout.jsonl --points 60 --seed 2 \
+	  --particles 12000 --replicas 6
+	python3 tools/calibration_build.py $(BINDIR) $(CAL_DIR)/map.jsonl core/calibration_table.c \
+	  $(CAL_DIR)/map_deviations.json
+	$(MAKE) --no-print-directory all openapi
+	bash tests/scripts/test_calibration.sh | tail -n 3
 # ---- end of simulation ----------------------------------------------------------
 
 # ---- reliability: fuzzing, sanitizers, valgrind, load, hostile clients ------------

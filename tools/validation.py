@@ -185,10 +185,11 @@ def ratio_err(a, ea, b, eb):
 
 class Report:
     def __init__(self):
-        self.rows = []      # (case, quantity, theory, sim, err)
+        self.rows = []      # (case, quantity, theory, sim, err, model)
+        self.expected = {}  # (case, model) -> meta.model.expected_deviation
 
-    def add(self, case, what, theory, sim, err):
-        self.rows.append((case, what, theory, sim, err))
+    def add(self, case, what, theory, sim, err, model="paper"):
+        self.rows.append((case, what, theory, sim, err, model))
 
 
 def fmt(x):
@@ -231,6 +232,11 @@ def run_case(case, report, lines, perf):
     req_sim["simulation"] = {"particles": particles, "replicas": case["replicas"], "seed": 1}
     d, seconds, cpu = granmix("simulate", req_sim)
     temps, _, _ = granmix("temperatures", req)
+    req_ext = dict(req)
+    req_ext["model"] = "extended"
+    ext, _, _ = granmix("msd", req_ext)
+    report.expected[(case["key"], "paper")] = d["meta"]["model"]["expected_deviation"]
+    report.expected[(case["key"], "extended")] = ext["meta"]["model"]["expected_deviation"]
     sim = d["simulation"]
     threads = min(case["replicas"], os.cpu_count() or 1)
     perf.append((case["key"], sim["collisions"], seconds, cpu, threads, sim["particles"]))
@@ -244,15 +250,21 @@ def run_case(case, report, lines, perf):
                                     d["meta"]["packing_fraction"], fmt(d["tau0"]), fmt(t_max)))
     if d["meta"]["warnings"]:
         lines.append("Theory warnings: " + "; ".join(d["meta"]["warnings"]) + "\n")
-    lines.append("| quantity | theory | simulation | deviation | deviation / error |")
-    lines.append("|---|---|---|---|---|")
+    lines.append("| quantity | paper | extended | simulation | deviation (paper) | "
+                 "deviation (extended) | deviation / error (paper) |")
+    lines.append("|---|---|---|---|---|---|---|")
 
-    def row(what, theory, simv, err, kind):
+    def row(what, theory, simv, err, kind, theory_ext=None):
+        if theory_ext is None:
+            theory_ext = theory  # the models share their temperatures
         a, b, dd = dev(theory, simv, err)
-        lines.append("| %s | %s | %s ± %s | %s | %s |" % (what, fmt(theory), fmt(simv), fmt(err),
-                                                         a, b))
+        ae, _, dde = dev(theory_ext, simv, err)
+        lines.append("| %s | %s | %s | %s ± %s | %s | %s | %s |" % (
+            what, fmt(theory), fmt(theory_ext), fmt(simv), fmt(err), a, ae, b))
         if dd is not None:
             report.add(case["key"], kind, theory, simv, err)
+        if dde is not None:
+            report.add(case["key"], kind, theory_ext, simv, err, "extended")
 
     hosts = [k for k in range(n) if d["species"][k] and case["request"]["species"][k]["density"] > 0]
     ref = hosts[0]
@@ -283,15 +295,17 @@ def run_case(case, report, lines, perf):
     for k in range(n):
         for j in picks:
             row("MSD[%s](t = %s)" % (names[k], fmt(times[j])), d["species"][k]["msd"][j],
-                sim_sp[k]["msd"][j], sim_sp[k]["msd_err"][j], "msd")
+                sim_sp[k]["msd"][j], sim_sp[k]["msd_err"][j], "msd", ext["species"][k]["msd"][j])
     # D from the autocorrelation (HCS starts)
     for k in range(n if case["request"].get("start", "hcs") == "hcs" else 0):
         Dk, ek = diffusion_from_vacf(times, sim_sp[k]["vacf"], sim_sp[k]["vacf_err"])
         if Dk is None:
-            lines.append("| D[%s] (Green-Kubo) | %s | n/a: memory longer than the run "
-                         "| | |" % (names[k], fmt(d["species"][k]["D"])))
+            lines.append("| D[%s] (Green-Kubo) | %s | %s | n/a: memory longer than the run "
+                         "| | | |" % (names[k], fmt(d["species"][k]["D"]),
+                                      fmt(ext["species"][k]["D"])))
         else:
-            row("D[%s] (Green-Kubo)" % names[k], d["species"][k]["D"], Dk, ek, "D")
+            row("D[%s] (Green-Kubo)" % names[k], d["species"][k]["D"], Dk, ek, "D",
+                ext["species"][k]["D"])
     if case["key"] == "elastic":
         E = [sum(sim["species"][k]["particles"] * (s["T_tr_series"][j] + s["T_rot_series"][j])
                  for k, s in enumerate(sim_sp)) for j in range(len(times))]
@@ -303,11 +317,11 @@ def run_case(case, report, lines, perf):
     lines.append("")
 
 
-def case_summary(report, key):
+def case_summary(report, key, model="paper"):
     """Largest |deviation| of each kind in one case: (dev, dev/err) or None."""
     out = {}
     for kind in ("ratio", "cooling", "msd", "D"):
-        rows = [r for r in report.rows if r[0] == key and r[1] == kind]
+        rows = [r for r in report.rows if r[0] == key and r[1] == kind and r[5] == model]
         if rows:
             w = max(rows, key=lambda r: abs(r[3] / r[2] - 1))
             dv = w[3] / w[2] - 1
@@ -332,30 +346,71 @@ def main():
     head.append(INTRO)
 
     head.append("## Summary\n")
-    head.append("Largest deviation of each kind per case, simulation / theory - 1, and in "
-                "brackets that deviation in units of its statistical error.\n")
-    head.append("| case | temperature ratios | cooling T(t)/T(0) | MSD | D (Green-Kubo) |")
-    head.append("|---|---|---|---|---|")
+    head.append("Largest deviation of each kind per case, simulation / model - 1, for the "
+                "paper's model and for the extended model (`\"model\": \"extended\"`, "
+                "docs/theory.md; its temperatures are the paper's), and in brackets that "
+                "deviation in units of its statistical error.  No parameter of either model "
+                "is fitted to these simulations.\n")
+    head.append("| case | temperature ratios | cooling T(t)/T(0) | MSD paper | MSD extended "
+                "| D paper | D extended |")
+    head.append("|---|---|---|---|---|---|---|")
+
+    def cell(cs, kind):
+        if kind not in cs:
+            return "n/a"
+        dv, sg = cs[kind]
+        return "%+.1f %% (%s)" % (100 * dv, "%.0f" % sg if sg is not None else "n/a")
     for case in CASES:
         cs = case_summary(report, case["key"])
-
-        def cell(kind):
-            if kind not in cs:
-                return "n/a"
-            dv, sg = cs[kind]
-            return "%+.1f %% (%s)" % (100 * dv, "%.0f" % sg if sg is not None else "n/a")
-        head.append("| %s | %s | %s | %s | %s |" % (case["key"], cell("ratio"), cell("cooling"),
-                                                   cell("msd"), cell("D")))
+        ce = case_summary(report, case["key"], "extended")
+        head.append("| %s | %s | %s | %s | %s | %s | %s |" % (
+            case["key"], cell(cs, "ratio"), cell(cs, "cooling"), cell(cs, "msd"),
+            cell(ce, "msd"), cell(cs, "D"), cell(ce, "D")))
     head.append("")
-    worst = max(report.rows, key=lambda r: abs(r[3] / r[2] - 1))
-    others = [r for r in report.rows if r[0] != worst[0]]
+    for model in ("paper", "extended"):
+        mine = [r for r in report.rows if r[5] == model and r[1] in ("msd", "D")]
+        worst = max(mine, key=lambda r: abs(r[3] / r[2] - 1))
+        head.append("Largest MSD or D deviation of the %s model: %+.1f %% (%s, %s)." % (
+            model, 100 * (worst[3] / worst[2] - 1), worst[0], worst[1]))
+    paper_rows = [r for r in report.rows if r[5] == "paper"]
+    worst = max(paper_rows, key=lambda r: abs(r[3] / r[2] - 1))
+    others = [r for r in paper_rows if r[0] != worst[0]]
     worst2 = max(others, key=lambda r: abs(r[3] / r[2] - 1))
-    head.append("Largest theory-simulation deviation found: %+.1f %% (%s, %s); outside that "
+    head.append("Largest deviation of any kind (paper): %+.1f %% (%s, %s); outside that "
                 "case %+.1f %% (%s, %s)." % (100 * (worst[3] / worst[2] - 1), worst[0],
                                              worst[1], 100 * (worst2[3] / worst2[2] - 1),
                                              worst2[0], worst2[1]))
     if report.energy is not None:
         head.append("The elastic rough gas keeps its energy to %.1e relative." % report.energy)
+    head.append("")
+    head.append("### The expected deviation the service reports (meta.model) beside the measured one\n")
+    head.append("`meta.model.expected_deviation` (the worst species; value ± uncertainty) of "
+                "each answer, read off the calibration map (data/calibration: seeded "
+                "simulations of other mixtures; none of these cases is in it), beside the "
+                "largest deviation measured here.  The map's MSD is defined at the end of a "
+                "run of 20 tau_v (at most 5 tau0 of reduced time), the cases here run to "
+                "other times, so the comparison is indicative.\n")
+    head.append("| case | model | temperatures: expected / measured | D: expected / measured "
+                "| MSD: expected / measured |")
+    head.append("|---|---|---|---|---|")
+
+    def exp_cell(e, q):
+        v = e[q]
+        if v["value"] is None:
+            return "n/a"
+        return "%.0f ± %.0f %%" % (100 * v["value"], 100 * v["uncertainty"])
+
+    def meas_cell(cs, kinds):
+        vals = [abs(cs[k][0]) for k in kinds if k in cs]
+        return "%.0f %%" % (100 * max(vals)) if vals else "n/a"
+    for case in CASES:
+        for model in ("paper", "extended"):
+            e = report.expected[(case["key"], model)]
+            cs = case_summary(report, case["key"], model)
+            head.append("| %s | %s | %s / %s | %s / %s | %s / %s |" % (
+                case["key"], model, exp_cell(e, "temperatures"), meas_cell(cs, ("ratio", "cooling")),
+                exp_cell(e, "D"), meas_cell(cs, ("D",)), exp_cell(e, "msd"),
+                meas_cell(cs, ("msd",))))
     head.append("")
     head.append(DISCUSSION)
 
@@ -412,55 +467,63 @@ smooth spheres the exact D exceeds the first Chapman-Enskog approximation
 
 DISCUSSION = """## Where the theory deviates
 
-The theory closes its equations with Maxwellian velocity and spin
+The paper's model closes its equations with Maxwellian velocity and spin
 distributions, uncorrelated with each other, and assumes an exponential
 velocity memory in the reduced time (its D is T tau_v/m with tau_v from the
-initial slope of the autocorrelation).  The simulation assumes neither.
-Reading the tables below:
+initial slope of the autocorrelation).  The extended model
+(docs/theory.md) keeps the temperatures and adds the precession of the
+velocity about the spin: the mean collisional force on a spinning rough
+particle has a part kappa v x w, so the velocity across the spin turns and
+dephases, and the memory is one third along the spin and two thirds
+across it.  The simulation assumes neither.  Reading the tables below:
 
 - **Moderate inelasticity, moderate mass ratios** (Fig. 3, Fig. 4, the
   binary not in the paper, the q = 0 and smooth mixtures): temperature
-  ratios within 1-3 % (several error bars, so real but small), cooling
-  within 1 %; the MSD 1-8 % below the theory, the gap growing with time
-  (the smooth mixture: within 1 %); D from the autocorrelation 1-9 %
-  below.  For the binary not in the
-  paper (eps = 0.9, beta = 0.7) the ratios agree within 1 % and the MSD
-  falls 1.4-6 % below the theory between t = tau0/3 and 20 tau0: the
-  statistical error plus a few percent.
-- **The elastic rough gas** conserves energy exactly, has no cooling, and
-  D about 3 % below the theory: at eps = beta = 1 the theory's exponential
-  memory is not exact.  The smooth elastic gas checks the simulation
-  against the known ~2 % excess of the exact D over the first
-  Chapman-Enskog approximation.
+  ratios within 1-3 %, cooling within 1 %; the paper's MSD 1-8 % above the
+  simulation, the extended model's within 0.5-5 % (the smooth mixture has
+  no spin coupling: both models are the same there).
+- **The elastic rough gas**: the paper's D is 3 % above the simulation;
+  the precession accounts for it (extended: -0.3 % D, +0.8 % MSD).  The
+  smooth elastic gas checks the simulation against the known ~2 % excess
+  of the exact D over the first Chapman-Enskog approximation, which both
+  models keep (neither goes beyond first Sonine).
+- **A very heavy rough tracer** (m = 100 in a gas of m = 1) spins with
+  T_rot/T_tr = 550: its velocity precesses about 11 radians per memory
+  time, so only the component along the spin keeps its memory.  The
+  paper's MSD is 4 times the simulated one (-75 %); the extended model's
+  is 11 % above it at t = tau0 and 28 % above at 10 tau0, the rest being
+  the tracer's temperatures, which drift away from the theory's HCS in the
+  simulation (T_tr -14 %, T_rot/T_tr -22 % by 10 tau0) and are the same in
+  both models.  The lighter rough tracer (m = 10): both within 2.5-6 %.
+  An independent test-particle Monte-Carlo (tools/tracer_check.py, written
+  from the collision rule alone) agrees with this simulation's tracer
+  within 1 % +- 1.4 % in the same spinning regime: the deviation is
+  physics, not a bug of the simulation.
 - **Strong inelasticity and large mass ratios** (Fig. 1 and Fig. 2,
-  eps = 0.5, phi = 0.31): temperature ratios off by 2-10 %, the gas cools
-  faster than predicted (T(t = 10^4) 7-12 % lower), and the MSD is well
-  below the theory: by a quarter for the light species of Fig. 1 at
-  t = 10^4, less for the heavier species and at beta = -0.5 or 0.9.  At
+  eps = 0.5, phi = 0.31): temperature ratios off by 2-31 % (the same in
+  both models: their HCS is Maxwellian), the gas cools 7-12 % faster than
+  predicted, and the MSD is below both models: by 26.5 % (paper) and 19 %
+  (extended) for the light species of Fig. 1 at t = 10^4.  At
   beta = -0.5 the light species' T_rot/T_tr is 31 % below the Maxwellian
-  value: the theory's HCS ratio is not the simulated one, and the
-  simulation relaxes away from it.
+  value.  These gaps need the non-Maxwellian HCS (cumulants a20, a02, a11)
+  that neither model has.
 - **eps = 1, beta = 0** and **nearly smooth particles** (beta = -0.9):
-  T_rot/T_tr within 1-4 % even at T_rot/T_tr = 53; the MSD and D close to
-  the theory.
-- **A very heavy rough tracer** (m = 100 in a gas of m = 1) is where the
-  theory fails: its HCS has T_rot/T_tr = 550, so the tracer spins so fast
-  that every collision's tangential impulse kicks it sideways, with the
-  same sense while the spin persists (a Magnus-like precession of the
-  velocity about the spin axis, which the exponential memory cannot
-  describe: the simulated autocorrelation dips close to zero after a
-  fraction of tau_v and recovers).  Its simulated MSD is a quarter of the
-  theory's, and its temperatures drift from the theory's HCS.  The lighter
-  rough tracer (m = 10) shows none of this: its temperatures within 0.5 %,
-  its MSD and D 2.5-6 % below the theory.
-- **A start far from the HCS** (given temperatures, the theory's ODE
-  path): the temperature ratios during the relaxation differ by up to 6 %,
-  and the MSD of the heavier species is up to 10 % below the theory.
+  T_rot/T_tr within 1-4 % even at T_rot/T_tr = 53; both models' MSD and D
+  within 3 %.
+- **A start far from the HCS** (given temperatures, the ODE path): the
+  temperature ratios during the relaxation differ by up to 6 %, the MSD of
+  the heavier species is up to 10 % below; the extended model is not
+  applied from a given start (the answer says so), so both columns agree.
 
-These agree with what an independent DSMC of the same model found: temperatures within about 1 % and MSD a few percent low at
-eps = 0.9; D about 2.5 % low for eps = beta = 1; at the Fig. 1 mixture
-temperature ratios 3-10 % off, faster cooling and the light species' MSD
-about 25 % lower at t = 1000.
+These agree with what an independent DSMC found: temperatures within
+about 1 % and MSD a few percent low at eps = 0.9; D about 2.5 % low for
+eps = beta = 1; at the Fig. 1 mixture temperature ratios 3-10 % off,
+faster cooling and the light species' MSD about 25 % lower at t = 1000.
+
+Every answer carries `meta.model.expected_deviation`, read off a
+calibration map of other simulations (docs/theory.md); the table above
+("The expected deviation the service reports") compares it with the
+deviations measured here.
 """
 
 
