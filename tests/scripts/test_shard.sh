@@ -120,17 +120,17 @@ check "--shard 5/4 is a usage error" test $? -eq 2
 
 # 4. the server: the same simulate sweep, streamed, and its budget
 start main || exit 1
-code=$(req simj --data-binary @"$tmp/sim.json" "http://127.0.0.1:$PORT/v1/sweep")
+code=$(req simj -H 'Content-Type: application/json' --data-binary @"$tmp/sim.json" "http://127.0.0.1:$PORT/v1/sweep")
 check "POST /v1/sweep simulate: 200, the CLI's bytes" \
     bash -c "[ $code = 200 ] && cmp -s '$tmp/simj.b' '$tmp/sim-json.whole'"
-code=$(req simn -H 'Accept: application/x-ndjson' --data-binary @"$tmp/sim.json" \
+code=$(req simn -H 'Content-Type: application/json' -H 'Accept: application/x-ndjson' --data-binary @"$tmp/sim.json" \
     "http://127.0.0.1:$PORT/v1/sweep")
 check "POST /v1/sweep simulate, NDJSON: streamed, the CLI's bytes" \
     bash -c "[ $code = 200 ] && cmp -s '$tmp/simn.b' '$tmp/sim-ndjson.whole' &&
              grep -qi 'transfer-encoding: chunked' '$tmp/simn.h'"
 sed 's/"particles": 1000/"particles": 2000000/' "$tmp/sim.json" >"$tmp/big.json"
 start budget --compute-seconds 0.5 || exit 1
-code=$(req big --data-binary @"$tmp/big.json" "http://127.0.0.1:$PORT/v1/sweep")
+code=$(req big -H 'Content-Type: application/json' --data-binary @"$tmp/big.json" "http://127.0.0.1:$PORT/v1/sweep")
 check "a sweep of simulations past the budget: 200, each point refused before it runs" \
     "$PY" - "$tmp/big.b" "$code" <<'PY'
 import json, sys
