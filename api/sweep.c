@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "budget.h"
 #include "buf.h"
 #include "core/limits.h"
 #include "core/scene.h"
@@ -70,6 +71,7 @@ struct gm_sweep {
 
     size_t sent;   /* bytes emitted */
     int too_large; /* the output ceiling was reached */
+    double expected_bytes; /* the output's size by gm_check_size's estimate */
     size_t too_large_points;
     size_t csv_mid; /* CSV cells between "status" and "error" */
     gm_sweep_stats stats;
@@ -466,6 +468,7 @@ static void gm_check_size(gm_sweep *sw, size_t n_points, gm_problem *p)
     double per_time = sw->endpoint == GM_ENDPOINT_MSD ? ns + 2 : 2 * ns + 1;
     double per_point = 25.0 * (nt * per_time + 6 * ns) + 120 * ns + 800;
     double total = per_point * (double)n_points;
+    sw->expected_bytes = total;
     if (total > (double)(GM_SWEEP_MAX_BYTES - GM_SWEEP_TRAILER_RESERVE))
         gm_problem_add(p, GM_PROBLEM_VALUE, "/axes",
                        "the sweep would return about %.0f MiB (%zu points of about %.0f kB), "
@@ -1044,6 +1047,20 @@ void gm_sweep_handle(const char *body, size_t length, const gm_api_options *opts
         return;
     gm_collect c;
     gm_buf_init(&c.buf, GM_SWEEP_MAX_BYTES + GM_SWEEP_TRAILER_RESERVE);
+    /* Under a memory budget (api/budget.h) the whole collector is taken at
+     * once: when it does not fit the sweep is refused before computing,
+     * instead of several sweeps growing side by side until all fail. */
+    if (gm_budget_bound() != NULL && sw->expected_bytes > 0) {
+        gm_buf_presize(&c.buf, (size_t)sw->expected_bytes);
+        if (c.buf.cap == 0) {
+            gm_sweep_free(sw);
+            gm_api_problem_reply(reply, 503, "overloaded", "Server overloaded",
+                                 "the server holds as much memory for requests as it may "
+                                 "(--max-memory) and cannot hold this sweep's output; retry "
+                                 "later");
+            return;
+        }
+    }
     int stopped = gm_sweep_run(sw, gm_collect_emit, &c);
     const char *type = gm_sweep_content_type(sw);
     gm_sweep_free(sw);

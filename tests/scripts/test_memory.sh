@@ -4,8 +4,9 @@
 # four NDJSON streams of the same read by a slow client, and eight 3 MB
 # bodies (tests/http/memory_load.py).  The resident memory, sampled every
 # 10 ms, stays within the limit plus the idle process's; the requests that
-# do not fit get 503 problem documents (the sweeps, which all grow their
-# collectors at once, may all be refused); every other answer is 200.
+# do not fit get 503 problem documents; every other answer is 200, and
+# each kind is served at least once (a sweep takes its whole collector up
+# front, so those that fit run and the others are refused at once).
 # Twice; then the account is empty again: one such sweep alone is served.
 # About 25 s.  Ends with "N passed, M failed".
 set -u
@@ -42,7 +43,7 @@ ok = all(k.split()[1] == '200' or (k.split()[1] == '503' and len(k.split()) == 3
          k.split()[2] in ('/problems/overloaded', '/problems/out-of-memory')) for k in r)
 refused = sum(n for k, n in r.items() if k.split()[1] == '503')
 served = {k.split()[0] for k in r if k.split()[1] == '200'}
-sys.exit(0 if ok and refused > 0 and {'stream', 'body'} <= served else 1)"
+sys.exit(0 if ok and refused > 0 and served == {'sweep', 'stream', 'body'} else 1)"
 done
 # The account is back to empty: one such sweep alone is served.
 "$PY" -c "import sys; sys.path.insert(0, '$HTTP'); import memory_load; sys.stdout.buffer.write(memory_load.SWEEP)" >"$tmp/sweep.json"
