@@ -373,6 +373,12 @@ def hard_cases():
         "hard_b2_given_eps1_beta1_relaxing", ("msd", "temperatures"),
         request([sp(1, 1, 0.01, T_tr=1, T_rot=2), sp(10, 2, 0.005, 0.3, T_tr=3, T_rot=1)],
                 1, 1, times=[1.0, 100.0, 2000.0], start="given", tolerance=1e-10))
+    # given starts of nearly smooth, nearly elastic mixtures (the ODE path's estimate)
+    for eps, beta, Tr in ((1, -0.999999, 1e-6), (0.999999, -0.9999, 1.0)):
+        cases += expect_given(
+            "hard_b2_given_eps%.10g_beta%.10g" % (eps, beta), ("temperatures", "msd"),
+            request([sp(1, 1, 0.01, T_tr=1, T_rot=Tr), sp(10, 2, 0.005, 0.3, T_tr=2, T_rot=Tr)],
+                    eps, beta, times=[1.0, 30.0, 300.0], start="given", tolerance=1e-10))
     return cases
 
 
