@@ -69,7 +69,8 @@ lines = ["# The simulation's speed", "",
          "- load before: %s" % load(),
          "- before: `granmix simulate` of commit %s (species majorant, one logarithm and one "
          "division per candidate); after: this build's `granmix simulate` (species majorant, "
-         "candidate clock); binned: this build with the binned majorant (bench/dsmc_bench)"
+         "candidate clock, burst loop with the generator in registers, -O3); binned: this "
+         "build with the binned majorant (bench/dsmc_bench)"
          % BASE_COMMIT, ""]
 
 lines += ["## Collisions per CPU second per core", "",
@@ -132,6 +133,47 @@ for ranks, threads in configs:
                  % (ranks, threads, w, statistics.median(cpus), t11 / w, 100.0 * t11 / (p * w),
                     load().split()[0]))
 print("timed scaling", file=sys.stderr)
+
+
+def instructions(cmd):
+    """Instructions executed by cmd under callgrind (None without valgrind)."""
+    try:
+        p = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null"]
+                           + cmd, capture_output=True, text=True)
+    except FileNotFoundError:
+        return None, None
+    if p.returncode != 0:
+        raise SystemExit("%s failed under callgrind: %s" % (" ".join(cmd), p.stderr[-500:]))
+    ir = [l for l in p.stderr.splitlines() if "Collected :" in l]
+    return int(ir[-1].split(":")[-1]), json.loads(p.stdout)["simulation"]["collisions"]
+
+
+# Instruction counts do not depend on the machine's load: the evidence for
+# a change of the event loop when the times above are noisy.
+ir_lines = ["## Instructions per collision", "",
+            "callgrind's count over the whole `granmix simulate` process (one thread), one "
+            "replica of each case (60 000 particles): independent of the load, unlike the "
+            "times above; a collision's share of the set-up and observations included.", "",
+            "| case | before | after | after / before |", "|---|---|---|---|"]
+have_ir = True
+for key, req, _ in CASES:
+    with open(req) as f:
+        r = json.load(f)
+    r["simulation"]["replicas"] = 1
+    one_req = "build/bench/dsmc/%s-1.json" % key
+    with open(one_req, "w") as f:
+        json.dump(r, f)
+    b_ir, b_coll = instructions([BASE, "simulate", one_req])
+    a_ir, a_coll = instructions([os.path.join(BIN, "granmix"), "--threads", "1", "simulate",
+                                 one_req])
+    if b_ir is None:
+        have_ir = False
+        break
+    ir_lines.append("| %s | %.0f | %.0f | %.2f |" % (key, b_ir / b_coll, a_ir / a_coll,
+                                                      (a_ir / a_coll) / (b_ir / b_coll)))
+if have_ir:
+    lines += [""] + ir_lines
+    print("counted instructions", file=sys.stderr)
 lines += ["", "- load after: %s" % load(), "",
           "Noise: the machine is shared; CPU seconds grow when another process competes for "
           "the same core's caches, so compare the rows of one run (the ratios), not runs of "
