@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The simulation's speed and scaling: writes bench/DSMC.md (make bench, or
-# make bench-dsmc alone; about 3 minutes on 2 cores).
+# make bench-dsmc alone; about 4 minutes on 2 cores, one of them under
+# callgrind for the instruction counts).
 #
 #   bash bench/dsmc.sh [DSMC_BENCH [BIN_DIR]]
 #
@@ -11,7 +12,8 @@
 # median of GM_BENCH_REPEAT (default 3) runs, in the same run of this
 # script so that the machine's load is shared alike.  The binned majorant
 # (not the default) is timed through DSMC_BENCH.  Strong scaling runs
-# bin/granmix-mpi under mpirun.
+# bin/granmix-mpi under mpirun.  Instructions per collision (callgrind,
+# one replica, before and after) do not depend on the load.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BENCH=${1:-build/bench/dsmc_bench}
