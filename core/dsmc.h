@@ -109,10 +109,10 @@ typedef struct gm_dsmc_replica gm_dsmc_replica;
  *            |v_a - v_b| / (U_a + U_b): 60-70 % collide.  3-4 times fewer
  *            candidates, but each costs more (the bins are kept up to date
  *            after every collision, and a weighted draw reads one more
- *            array, a chain of dependent reads): as many instructions
- *            per collision as SPECIES and, on the machines measured
- *            (bench/DSMC.md), 40-50 % slower per collision; kept as the
- *            check that two schemes agree. */
+ *            array, a chain of dependent reads): about 10 % more
+ *            instructions per collision than SPECIES and, on the machines
+ *            measured (bench/DSMC.md), 40-50 % slower per collision; kept
+ *            as the check that two schemes agree. */
 typedef enum { GM_DSMC_MAJORANT_SPECIES = 0, GM_DSMC_MAJORANT_BINNED = 1 } gm_dsmc_majorant;
 
 /* How many of `particles` simulated particles each species gets (counts,
