@@ -9,13 +9,15 @@
 /* Exactness of the rules (why these sizes): the integrand psi_a . Delta psi_b
  * is a polynomial of degree <= 5 in r (the part of v independent of u),
  * <= 3 in the spin sum W, <= 6 in the contact vector e (times the weight
- * u.e); 3-point and 2-point Gauss-Hermite, 5-point Gauss-Legendre in
- * cos(theta) (degree 9) and 8 equally spaced azimuths (trigonometric degree
- * 7) are therefore exact.  Only |u| carries a non-polynomial weight:
- * 24-point Gauss-Legendre on [0, 9 s_u] (the Gaussian tail beyond is e^-40). */
+ * u.e); 3-point and 2-point Gauss-Hermite and 5-point Gauss-Legendre in
+ * cos(theta) (degree 9) are therefore exact.  W enters only through e x W,
+ * so only its two components across e are sampled.  With r and W averaged
+ * exactly the result depends on e only through its angle to u (the
+ * problem is symmetric about u), so one azimuth is exact.  Only |u| carries
+ * a non-polynomial weight: 24-point Gauss-Legendre on [0, 9 s_u] (the
+ * Gaussian tail beyond is e^-40). */
 #define N_RAD 24
 #define N_COS 5
-#define N_PHI 8
 
 static const double gh3_x[3] = {-1.7320508075688772, 0.0, 1.7320508075688772};
 static const double gh3_w[3] = {1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0};
@@ -49,7 +51,7 @@ void gm_sonine2_pair(const gm_mixture *mix, size_t k, size_t i, const double *T_
             sw2 += T_rot[i] / (mix->inertia[i] * mix->mass[i]);
     }
     double sw = sqrt(sw2);
-    int n_w = sw > 0 ? 8 : 1;
+    int n_w = sw > 0 ? 4 : 1;
     double inv2th = 0.5 / th_k;
 
     gsl_integration_glfixed_table *trad = gsl_integration_glfixed_table_alloc(N_RAD);
@@ -71,49 +73,47 @@ void gm_sonine2_pair(const gm_mixture *mix, size_t k, size_t i, const double *T_
             double x, wx;
             gsl_integration_glfixed_point(0.0, 1.0, jc, &x, &wx, tcos);
             double st = sqrt(1.0 - x * x);
-            for (int jp = 0; jp < N_PHI; jp++) {
-                double ph = 2.0 * M_PI * jp / N_PHI;
-                double e[3] = {st * cos(ph), st * sin(ph), x};
-                double we = wr * wx * x * (2.0 * M_PI / N_PHI);
-                double un = U * x;
-                for (int jw = 0; jw < n_w; jw++) {
-                    double W[3] = {0, 0, 0}, ww = 1.0;
-                    if (n_w > 1) {
-                        for (int c = 0; c < 3; c++)
-                            W[c] = (jw >> c & 1) ? sw : -sw;
-                        ww = 0.125;
-                    }
-                    /* Delta v = -b u - (a - b)(u.e) e + b e x W, u = U z */
-                    double exW[3] = {e[1] * W[2] - e[2] * W[1], e[2] * W[0] - e[0] * W[2],
-                                     e[0] * W[1] - e[1] * W[0]};
-                    double dv[3];
+            /* e in the x-z plane; t1, t2 span the plane across it */
+            double e[3] = {st, 0.0, x}, t1[3] = {x, 0.0, -st}, t2[3] = {0.0, 1.0, 0.0};
+            double we = wr * wx * x * 2.0 * M_PI;
+            double un = U * x;
+            for (int jw = 0; jw < n_w; jw++) {
+                double W[3] = {0, 0, 0}, ww = 1.0;
+                if (n_w > 1) {
+                    double c1 = (jw & 1) ? sw : -sw, c2 = (jw & 2) ? sw : -sw;
                     for (int c = 0; c < 3; c++)
-                        dv[c] = -(a - b) * un * e[c] + b * exW[c];
-                    dv[2] -= b * U;
-                    for (int j0 = 0; j0 < 3; j0++)
-                        for (int j1 = 0; j1 < 3; j1++)
-                            for (int j2 = 0; j2 < 3; j2++) {
-                                double w = we * ww * gh3_w[j0] * gh3_w[j1] * gh3_w[j2];
-                                double v[3] = {sr * gh3_x[j0], sr * gh3_x[j1],
-                                               mu * U + sr * gh3_x[j2]};
-                                double vp[3] = {v[0] + dv[0], v[1] + dv[1], v[2] + dv[2]};
-                                double p1[3], p2[3], q1[3], q2[3];
-                                psis(v, inv2th, p1, p2);
-                                psis(vp, inv2th, q1, q2);
-                                double s11 = 0, s12 = 0, s21 = 0, s22 = 0;
-                                for (int c = 0; c < 3; c++) {
-                                    double d1 = q1[c] - p1[c], d2 = q2[c] - p2[c];
-                                    s11 += p1[c] * d1;
-                                    s12 += p1[c] * d2;
-                                    s21 += p2[c] * d1;
-                                    s22 += p2[c] * d2;
-                                }
-                                acc[0] += w * s11;
-                                acc[1] += w * s12;
-                                acc[2] += w * s21;
-                                acc[3] += w * s22;
-                            }
+                        W[c] = c1 * t1[c] + c2 * t2[c];
+                    ww = 0.25;
                 }
+                /* Delta v = -b u - (a - b)(u.e) e + b e x W, u = U z */
+                double exW[3] = {e[1] * W[2] - e[2] * W[1], e[2] * W[0] - e[0] * W[2],
+                                 e[0] * W[1] - e[1] * W[0]};
+                double dv[3];
+                for (int c = 0; c < 3; c++)
+                    dv[c] = -(a - b) * un * e[c] + b * exW[c];
+                dv[2] -= b * U;
+                for (int j0 = 0; j0 < 3; j0++)
+                    for (int j1 = 0; j1 < 3; j1++)
+                        for (int j2 = 0; j2 < 3; j2++) {
+                            double w = we * ww * gh3_w[j0] * gh3_w[j1] * gh3_w[j2];
+                            double v[3] = {sr * gh3_x[j0], sr * gh3_x[j1], mu * U + sr * gh3_x[j2]};
+                            double vp[3] = {v[0] + dv[0], v[1] + dv[1], v[2] + dv[2]};
+                            double p1[3], p2[3], q1[3], q2[3];
+                            psis(v, inv2th, p1, p2);
+                            psis(vp, inv2th, q1, q2);
+                            double s11 = 0, s12 = 0, s21 = 0, s22 = 0;
+                            for (int c = 0; c < 3; c++) {
+                                double d1 = q1[c] - p1[c], d2 = q2[c] - p2[c];
+                                s11 += p1[c] * d1;
+                                s12 += p1[c] * d2;
+                                s21 += p2[c] * d1;
+                                s22 += p2[c] * d2;
+                            }
+                            acc[0] += w * s11;
+                            acc[1] += w * s12;
+                            acc[2] += w * s21;
+                            acc[3] += w * s22;
+                        }
             }
         }
     }

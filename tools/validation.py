@@ -470,46 +470,56 @@ DISCUSSION = """## Where the theory deviates
 The paper's model closes its equations with Maxwellian velocity and spin
 distributions, uncorrelated with each other, and assumes an exponential
 velocity memory in the reduced time (its D is T tau_v/m with tau_v from the
-initial slope of the autocorrelation).  The extended model
-(docs/theory.md) keeps the temperatures and adds the precession of the
-velocity about the spin: the mean collisional force on a spinning rough
-particle has a part kappa v x w, so the velocity across the spin turns and
-dephases, and the memory is one third along the spin and two thirds
-across it.  The simulation assumes neither.  Reading the tables below:
+initial slope of the autocorrelation, a first-Sonine result).  The
+extended model (docs/theory.md) keeps the temperatures and corrects the
+memory twice: the precession of the velocity about the spin (the mean
+collisional force on a spinning rough particle has a part kappa v x w, so
+the velocity across the spin turns and dephases: one third of the memory
+along the spin, two thirds across it), and the second translational Sonine
+term of the diffusive perturbation, with the anti-drag of the cooling
+frame (D_2/D_1: 59/58 for elastic smooth spheres, below 1 for strongly
+inelastic gases).  The simulation assumes neither.  Reading the tables
+below:
 
 - **Moderate inelasticity, moderate mass ratios** (Fig. 3, Fig. 4, the
   binary not in the paper, the q = 0 and smooth mixtures): temperature
   ratios within 1-3 %, cooling within 1 %; the paper's MSD 1-8 % above the
-  simulation, the extended model's within 0.5-5 % (the smooth mixture has
-  no spin coupling: both models are the same there).
+  simulation, the extended model's within 0.4-5.4 %.
 - **The elastic rough gas**: the paper's D is 3 % above the simulation;
-  the precession accounts for it (extended: -0.3 % D, +0.8 % MSD).  The
-  smooth elastic gas checks the simulation against the known ~2 % excess
-  of the exact D over the first Chapman-Enskog approximation, which both
-  models keep (neither goes beyond first Sonine).
+  the extended model's 2 % (MSD 1.5 %).  The smooth elastic gas checks the
+  simulation against a known result: the exact D exceeds the first
+  Chapman-Enskog value by about 2 %; the simulation's +1.5 % (D) and
+  +1.8 % (MSD) against the paper's model become -0.2 % and -0.4 % against
+  the extended one, whose second-Sonine factor there is 59/58.
 - **A very heavy rough tracer** (m = 100 in a gas of m = 1) spins with
   T_rot/T_tr = 550: its velocity precesses about 11 radians per memory
   time, so only the component along the spin keeps its memory.  The
   paper's MSD is 4 times the simulated one (-75 %); the extended model's
-  is 11 % above it at t = tau0 and 28 % above at 10 tau0, the rest being
-  the tracer's temperatures, which drift away from the theory's HCS in the
-  simulation (T_tr -14 %, T_rot/T_tr -22 % by 10 tau0) and are the same in
-  both models.  The lighter rough tracer (m = 10): both within 2.5-6 %.
-  An independent test-particle Monte-Carlo (tools/tracer_check.py, written
-  from the collision rule alone) agrees with this simulation's tracer
-  within 1 % +- 1.4 % in the same spinning regime: the deviation is
+  is 14 % above it at t = tau0 and 33 % above at 10 tau0.  The growth is
+  the tracer's temperatures: in the simulation they relax away from the
+  theory's HCS over ~20 tau0 (T_tr -14 %, T_rot/T_tr -22 % by 10 tau0,
+  -21 % and -23.5 % for good), the same in both models.  Its second-Sonine
+  factor is +13 %, beyond the range where the expansion can be trusted
+  (the answer says "accuracy degraded"); without it the extended MSD was
+  11 % and 28 % above.  The lighter rough tracer (m = 10): both within
+  3-7 %.  An independent test-particle Monte-Carlo (tools/tracer_check.py,
+  written from the collision rule alone) agrees with this simulation's
+  tracer within 1 % +- 1.4 % in the same spinning regime: the deviation is
   physics, not a bug of the simulation.
 - **Strong inelasticity and large mass ratios** (Fig. 1 and Fig. 2,
   eps = 0.5, phi = 0.31): temperature ratios off by 2-31 % (the same in
   both models: their HCS is Maxwellian), the gas cools 7-12 % faster than
-  predicted, and the MSD is below both models: by 26.5 % (paper) and 19 %
-  (extended) for the light species of Fig. 1 at t = 10^4.  At
-  beta = -0.5 the light species' T_rot/T_tr is 31 % below the Maxwellian
-  value.  These gaps need the non-Maxwellian HCS (cumulants a20, a02, a11)
-  that neither model has.
+  predicted.  The Green-Kubo D, measured while the temperatures are still
+  the theory's, is within 3.4 % of the extended model (paper: up to 20 %);
+  the MSD of the light species of Fig. 1 at t = 10^4 is 26.5 % (paper) and
+  12 % (extended) below, the rest being its temperature (9-12 % colder than
+  the theory).  At beta = -0.5 the light species' T_rot/T_tr is 31 % below
+  the Maxwellian value: it settles there within ~40 tau0 and stays (a
+  steady state of the simulation, not a transient).  These gaps need the
+  non-Maxwellian HCS (cumulants a20, a02, a11) that neither model has.
 - **eps = 1, beta = 0** and **nearly smooth particles** (beta = -0.9):
   T_rot/T_tr within 1-4 % even at T_rot/T_tr = 53; both models' MSD and D
-  within 3 %.
+  within 3.2 %.
 - **A start far from the HCS** (given temperatures, the ODE path): the
   temperature ratios during the relaxation differ by up to 6 %, the MSD of
   the heavier species is up to 10 % below; the extended model is not
