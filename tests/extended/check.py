@@ -11,8 +11,10 @@ a tracer and per-pair values; smooth and q = 0 mixtures give the paper's
 temperatures and the paper's memory times the second-Sonine factor.  That
 factor (docs/theory.md, section 2b) is re-implemented here with numpy and
 other quadrature rules than core/sonine2.c (4-point and 3-point
-Gauss-Hermite, 6 x 10 points over the contact vector, 40 radial points), all
-exact for its polynomial parts.  Ends with "N passed, M failed"."""
+Gauss-Hermite in all three components, 6 polar angles and 3 azimuths off
+the symmetric positions over the contact vector, 32 radial points): the
+Gauss rules are exact for its polynomial parts, the three azimuths only by
+its symmetry about u, which the agreement therefore checks.  Ends with "N passed, M failed"."""
 import json
 import math
 import os
@@ -141,7 +143,7 @@ def sonine2_factor(req, th, k):
     xw, ww = gh_prob(3)
     xc, wc = np.polynomial.legendre.leggauss(6)
     xc, wc = 0.5 * (xc + 1), 0.5 * wc
-    phis = 2 * math.pi * np.arange(10) / 10
+    phis = 2 * math.pi * (np.arange(3) + 0.25) / 3
     M = np.zeros(4)
     tad = 0.0
     for i in range(n):
@@ -168,7 +170,7 @@ def sonine2_factor(req, th, k):
         wW = np.einsum("a,b,c->abc", ww, ww, ww).reshape(-1)
         R = np.stack(np.meshgrid(xr, xr, xr, indexing="ij"), -1).reshape(-1, 3) * sr
         wR = np.einsum("a,b,c->abc", wr, wr, wr).reshape(-1)
-        xu, wu = np.polynomial.legendre.leggauss(40)
+        xu, wu = np.polynomial.legendre.leggauss(32)
         L = 10 * su
         xu, wu = 0.5 * L * (xu + 1), 0.5 * L * wu
         for U, wU in zip(xu, wu, strict=True):
