@@ -204,6 +204,7 @@ validation-map: $(BINDIR)/granmix
 	python3 tools/calibration_build.py $(BINDIR) $(CAL_DIR)/map.jsonl core/calibration_table.c \
 	  $(CAL_DIR)/map_deviations.json
 	$(MAKE) --no-print-directory all openapi
+	$(MAKE) --no-print-directory all  # relink the server around the refreshed api/openapi.c
 	bash tests/scripts/test_calibration.sh | tail -n 3
 # ---- end of simulation ----------------------------------------------------------
 
