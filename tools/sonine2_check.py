@@ -12,11 +12,15 @@ M_ab = -<phi_a . L phi_b> is a Monte-Carlo average of the collision rule
 weighted by Theta(u.e)(u.e)).  Since <phi_2 . V> = 0, the Galerkin solution
 gives D_2 / D_1 = 1 / (1 - M_12^2 / (M_11 M_22)); D_1 is the paper's (first
 Sonine) value.  Only gases that do not cool are treated (eps = 1 and
-beta = +-1): in the HCS the time dependence adds terms to M_22 that this
-check does not derive.  Prints the factor with its Monte-Carlo error.
+beta = +-1); the terms the HCS adds (the anti-drag of the cooling frame)
+are derived in docs/theory.md, section 2b, and the service's quadrature
+(core/sonine2.c) includes them.  This Monte-Carlo is an independent check
+of that quadrature where they vanish: 1.0175 +- 0.0005 against 59/58 =
+1.01724 (elastic smooth) and 1.0173 +- 0.0004 against 1.01696 (elastic
+perfectly rough).  Prints the factor with its Monte-Carlo error.
 
 For elastic smooth spheres the factor is the classical second Chapman-Enskog
-correction of self-diffusion, about 1.017, which the simulation confirms
+correction of self-diffusion, 59/58, which the simulation confirms
 (docs/validation.md, smooth-elastic: D +1.5 +- 0.4 %, MSD +1.8 %).
 """
 import math
