@@ -1,0 +1,87 @@
+/* The cost of the extended model (precession + second-Sonine memory,
+ * docs/theory.md sections 2 and 2b) beside the paper's, per HCS answer.
+ *
+ *   build/bench/extended_cost      (make bench-extended)
+ *
+ * For three mixtures (one species, the heavy rough tracer, the paper's
+ * Fig. 1 ternary) prints, tab-separated: the case, the number of pairs, the
+ * median time of gm_scene_solve with "model": "paper" and with "extended"
+ * (MSD at 8 times), and their ratio.  Medians of 41 repetitions after a
+ * warm-up; the machine is shared, so compare the ratios taken in one run.
+ * Measured while building it: Fig. 1 took 19.6 ms with 8 azimuths and the
+ * spin sampled in 3-D, 1.2 ms with the symmetry about u used (11 us paper). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+#include "core/mixture.h"
+#include "core/scene.h"
+
+#define REPS 41
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+typedef struct bench_case {
+    const char *name;
+    size_t n;
+    double mass[3], diameter[3], density[3], eps, beta;
+} bench_case;
+
+static double solve_median(const bench_case *c, gm_model model)
+{
+    double t[REPS];
+    for (int r = -1; r < REPS; r++) {
+        gm_scene *s = gm_scene_alloc(c->n, 8);
+        if (s == NULL)
+            return NAN;
+        for (size_t k = 0; k < c->n; k++)
+            gm_mixture_set_species(s->mix, k, c->mass[k], c->diameter[k], c->density[k], 0.4, NULL);
+        gm_mixture_set_restitution(s->mix, c->eps, c->beta, NULL);
+        gm_mixture_prepare(s->mix, NULL);
+        s->model = model;
+        s->want = GM_WANT_MSD;
+        for (size_t j = 0; j < 8; j++)
+            s->times[j] = pow(10.0, (double)j);
+        gm_error err;
+        double t0 = now();
+        int st = gm_scene_solve(s, &err);
+        double t1 = now();
+        gm_scene_free(s);
+        if (st != GM_OK)
+            return NAN;
+        if (r >= 0)
+            t[r] = t1 - t0;
+    }
+    qsort(t, REPS, sizeof t[0], cmp);
+    return t[REPS / 2];
+}
+
+int main(void)
+{
+    const bench_case cases[] = {
+        {"one species eps 0.9 beta 0.5", 1, {1}, {1}, {0.01}, 0.9, 0.5},
+        {"heavy rough tracer m 100", 2, {1, 100}, {1, 2}, {0.01, 0}, 0.9, 0.5},
+        {"Fig. 1 ternary", 3, {1, 100, 500}, {1, 4.641588833612779, 7.937005259840998},
+         {0.001, 0.001, 0.001}, 0.5, 0.5},
+    };
+    printf("case\tpairs\tpaper (us)\textended (us)\tratio\n");
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        double a = solve_median(&cases[c], GM_MODEL_PAPER);
+        double b = solve_median(&cases[c], GM_MODEL_EXTENDED);
+        printf("%s\t%zu\t%.1f\t%.1f\t%.0f\n", cases[c].name, cases[c].n * cases[c].n, 1e6 * a,
+               1e6 * b, b / a);
+    }
+    return 0;
+}
