@@ -73,8 +73,13 @@ int main(void)
     const bench_case cases[] = {
         {"one species eps 0.9 beta 0.5", 1, {1}, {1}, {0.01}, 0.9, 0.5},
         {"heavy rough tracer m 100", 2, {1, 100}, {1, 2}, {0.01, 0}, 0.9, 0.5},
-        {"Fig. 1 ternary", 3, {1, 100, 500}, {1, 4.641588833612779, 7.937005259840998},
-         {0.001, 0.001, 0.001}, 0.5, 0.5},
+        {"Fig. 1 ternary",
+         3,
+         {1, 100, 500},
+         {1, 4.641588833612779, 7.937005259840998},
+         {0.001, 0.001, 0.001},
+         0.5,
+         0.5},
     };
     printf("case\tpairs\tpaper (us)\textended (us)\tratio\n");
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {

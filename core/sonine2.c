@@ -137,8 +137,8 @@ void gm_sonine2_eval(const gm_mixture *mix, size_t k, const double *T_tr, const 
         for (int c = 0; c < 4; c++)
             M[c] += Mi[c];
         size_t p = k * n + i;
-        tad_inv += gm_collision_frequency(mix, k, i, T_tr) * (mix->alpha[p] + mix->eta[p]) /
-                   mix->mass[k];
+        tad_inv +=
+            gm_collision_frequency(mix, k, i, T_tr) * (mix->alpha[p] + mix->eta[p]) / mix->mass[k];
     }
     /* the anti-drag of the reduced frame, (xi/2) v.grad:
      * v.grad psi_1 = psi_1, v.grad psi_2 = 3 psi_2 + 5 psi_1, and

@@ -45,10 +45,10 @@ static void mc_matrix(const gm_mixture *mix, size_t k, size_t i, const double *T
     gm_rng r;
     gm_rng_seed(&r, 7, 0);
     double thk = T_tr[k] / mix->mass[k], thi = T_tr[i] / mix->mass[i];
-    double swk = sqrt(T_rot[k] / (0.25 * mix->inertia[k] * mix->mass[k] * mix->diameter[k] *
-                                  mix->diameter[k]));
-    double swi = sqrt(T_rot[i] / (0.25 * mix->inertia[i] * mix->mass[i] * mix->diameter[i] *
-                                  mix->diameter[i]));
+    double swk = sqrt(
+        T_rot[k] / (0.25 * mix->inertia[k] * mix->mass[k] * mix->diameter[k] * mix->diameter[k]));
+    double swi = sqrt(
+        T_rot[i] / (0.25 * mix->inertia[i] * mix->mass[i] * mix->diameter[i] * mix->diameter[i]));
     double s1[4] = {0}, s2[4] = {0};
     for (long j = 0; j < samples; j++) {
         double v[3], c[3], w1[3], w2[3], e[3], un = 0, ne = 0;
@@ -76,7 +76,8 @@ static void mc_matrix(const gm_mixture *mix, size_t k, size_t i, const double *T
             for (int a = 0; a < 2; a++)
                 for (int b = 0; b < 2; b++)
                     for (int d = 0; d < 3; d++)
-                        x[2 * a + b] += 4 * M_PI * un * p[3 * a + d] * (q[3 * b + d] - p[3 * b + d]);
+                        x[2 * a + b] +=
+                            4 * M_PI * un * p[3 * a + d] * (q[3 * b + d] - p[3 * b + d]);
         }
         for (int a = 0; a < 4; a++) {
             s1[a] += x[a];
@@ -104,8 +105,8 @@ static void test_against_collision_rule(void **state)
         double pre = mix->nu_coef[p] * 3.0 / (4.0 * sqrt(2.0 * M_PI));
         for (int a = 0; a < 4; a++) {
             double z = (Mq[a] / pre - Mmc[a]) / err[a];
-            print_message("k=%zu M[%d]: quadrature %.6g, Monte-Carlo %.6g +- %.2g (%.1f sigma)\n", k,
-                          a, Mq[a] / pre, Mmc[a], err[a], z);
+            print_message("k=%zu M[%d]: quadrature %.6g, Monte-Carlo %.6g +- %.2g (%.1f sigma)\n",
+                          k, a, Mq[a] / pre, Mmc[a], err[a], z);
             assert_true(fabs(z) < 4.5);
         }
         /* the first-Sonine element in closed form: -3 theta nu (alpha + eta) / m_k */
@@ -177,7 +178,8 @@ static void test_anti_drag(void **state)
         double xh = tad - gamma;
         for (int c = 0; c < 4; c++) {
             double want = xh * A[c], got = s.m[c] - Msum[c];
-            print_message("k=%zu anti-drag[%d]: %.10g, by differentiation %.10g\n", k, c, got, want);
+            print_message("k=%zu anti-drag[%d]: %.10g, by differentiation %.10g\n", k, c, got,
+                          want);
             assert_true(fabs(got - want) <= 1e-6 * (fabs(xh * A[0]) + fabs(xh * A[3])));
         }
     }
