@@ -13,7 +13,7 @@ VERSION := 0.1.0
 
 PKGS      := gsl libcjson libmicrohttpd
 DEB_BUILD := build-essential pkg-config libgsl-dev libcjson-dev libmicrohttpd-dev
-DEB_TEST  := libcmocka-dev curl python3 python3-mpmath valgrind
+DEB_TEST  := libcmocka-dev curl python3 python3-mpmath python3-numpy valgrind
 DEB_ALL   := $(DEB_BUILD) $(DEB_TEST)
 
 WARN    := -Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
