@@ -223,6 +223,14 @@ $(BUILD)/bench/model_cost: bench/model_cost.c $(BUILD)/libgmapi.a $(BUILD)/libgm
 	$(CC) $(CFLAGS) $< $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
 bench-model: $(BUILD)/bench/model_cost
 	$(BUILD)/bench/model_cost
+# make bench-extended: what "model": "extended" costs beside the paper's
+# model per HCS answer (bench/extended_cost.c; a few seconds).
+.PHONY: bench-extended
+$(BUILD)/bench/extended_cost: bench/extended_cost.c $(BUILD)/libgmcore.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $< $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
+bench-extended: $(BUILD)/bench/extended_cost
+	$(BUILD)/bench/extended_cost
 # ---- end of benchmarks ----------------------------------------------------------
 
 # ---- simulation (core/dsmc.c) -----------------------------------------
@@ -251,6 +259,7 @@ validation-map: $(BINDIR)/granmix
 	python3 tools/calibration_build.py $(BINDIR) $(CAL_DIR)/map.jsonl core/calibration_table.c \
 	  $(CAL_DIR)/map_deviations.json
 	$(MAKE) --no-print-directory all openapi
+	$(MAKE) --no-print-directory all  # relink the server around the refreshed api/openapi.c
 	bash tests/scripts/test_calibration.sh | tail -n 3
 # ---- end of simulation ----------------------------------------------------------
 
