@@ -8,8 +8,9 @@ precision struggles: near-elastic nearly smooth particles (1 - eps and
 1 + beta down to 1e-10), tiny and zero moments of inertia, lengths,
 densities, masses and temperatures across the double range, heavy rough
 tracers, nearly elastic rough particles (1 - eps, 1 - beta down to 1e-14),
-5 to 12 nearly smooth species, and combinations (a heavy tracer or a mass
-ratio with nearly smooth particles or a tiny moment of inertia).  Each is solved by pseudo-transient continuation at 50+
+5 to 12 nearly smooth species, combinations (a heavy tracer or a mass
+ratio with nearly smooth particles or a tiny moment of inertia), and single
+species anywhere in (eps, beta, q).  Each is solved by pseudo-transient continuation at 50+
 digits (reference.hcs_ptc); every tenth again at 25 more digits, which must
 agree to 1e-30.  The check (compare.py scan) requires an answer for every
 case and meta.error_estimate >= the true relative error of every number.
@@ -169,10 +170,24 @@ def combined(rng):
     return sp, eps, beta
 
 
+def single(rng):
+    """One species anywhere: q down to 1e-6, eps and beta near their ends."""
+    q = g(rng.uniform(0.01, 0.66)) if rng.random() < 0.5 else g(log_uniform(rng, -6, -1))
+    r = rng.random()
+    eps = g(rng.uniform(0, 1)) if r < 0.4 else (1 - g(log_uniform(rng, -8, -1)) if r < 0.8 else 1.0)
+    r = rng.random()
+    beta = g(rng.uniform(-1, 1)) if r < 0.4 else (
+        -1 + g(log_uniform(rng, -8, -1)) if r < 0.7 else 1 - g(log_uniform(rng, -8, -1)))
+    sigma = log_uniform(rng, -1, 1)
+    return [species(log_uniform(rng, -3, 3), sigma,
+                    0.05 / sigma ** 3 * rng.uniform(0.01, 1), q)], eps, beta
+
+
 CATEGORIES = (("near_smooth", near_smooth, 90), ("tiny_inertia", tiny_inertia, 60),
               ("zero_inertia", zero_inertia, 40), ("extreme_scales", extreme_scales, 60),
               ("tracer", tracer, 60), ("near_elastic_rough", near_elastic_rough, 30),
-              ("many_near_smooth", many_near_smooth, 15), ("combined", combined, 40))
+              ("many_near_smooth", many_near_smooth, 15), ("combined", combined, 40),
+              ("single", single, 60))
 
 
 def solve(req, dps):
