@@ -14,7 +14,7 @@ VERSION := 0.1.0
 
 PKGS      := gsl libcjson libmicrohttpd
 DEB_BUILD := build-essential pkg-config libgsl-dev libcjson-dev libmicrohttpd-dev
-DEB_TEST  := libcmocka-dev curl python3 python3-mpmath python3-numpy valgrind
+DEB_TEST  := libcmocka-dev curl python3 python3-mpmath python3-numpy python3-scipy valgrind
 # Tools the script suites run (tests/scripts/*.sh): wrk for load, npm (and
 # Debian's nodejs with it) for the browser test, nginx and openssl for the
 # reverse-proxy test, promtool (prometheus) to lint /metrics,

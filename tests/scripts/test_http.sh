@@ -48,8 +48,13 @@ code=$(req openapi "$U/openapi.json")
 check "GET /openapi.json serves api/openapi.json byte for byte" \
     cmp -s "$tmp/openapi.b" "$root/api/openapi.json"
 
-check "OpenAPI examples: each documented status and response; HCS answers equal the mpmath reference" \
-    "$PY" "$HTTP/openapi_check.py" "$MAIN" "$root/api/openapi.json" 2>"$tmp/openapi_check.err"
+name="OpenAPI examples: each documented status and response; HCS answers equal the mpmath reference"
+if "$PY" "$HTTP/openapi_check.py" "$MAIN" "$root/api/openapi.json" 2>"$tmp/openapi_check.err"; then
+    ok "$name"
+else
+    not_ok "$name"
+    tail -n 20 "$tmp/openapi_check.err" | sed 's/^/#   /'
+fi
 
 code=$(req example "$U/v1/example")
 check "GET /v1/example is the Fig. 1 ternary mixture" js example "
