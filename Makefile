@@ -210,7 +210,8 @@ $(BUILD)/bench/dsmc_bench: bench/dsmc_bench.c $(BUILD)/libgmapi.a $(BUILD)/libgm
 	$(CC) $(CFLAGS) $< $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
 # make bench-metrics: what the /metrics counters cost a request (bench/metrics_bench.c).
 .PHONY: bench-metrics
-$(BUILD)/bench/metrics_bench: bench/metrics_bench.c $(BUILD)/server/metrics.o $(BUILD)/libgmapi.a
+$(BUILD)/bench/metrics_bench: bench/metrics_bench.c $(BUILD)/server/metrics.o $(BUILD)/libgmapi.a \
+                         $(BUILD)/libgmcore.a
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $^ -o $@ $(LDLIBS)
 bench-metrics: $(BUILD)/bench/metrics_bench

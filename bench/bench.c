@@ -33,17 +33,11 @@
 #include "core/mixture.h"
 #include "core/msd.h"
 #include "core/scene.h"
+#include "core/clock.h"
 
 extern char **environ;
 
 /* ---- timing ------------------------------------------------------------ */
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static double scale = 1.0; /* GM_BENCH_SCALE */
 
@@ -78,12 +72,12 @@ static timing measure(bench_fn fn, void *ctx, int min_reps, double budget)
     double t[MAX_REPS];
     int n = 0;
     budget *= scale;
-    double t0 = now();
+    double t0 = gm_clock_seconds();
     if (fn(ctx) != 0) {
         fprintf(stderr, "bench: the measured call failed\n");
         exit(1);
     }
-    double first = now() - t0;
+    double first = gm_clock_seconds() - t0;
     if (first > 0.5 * budget) {
         t[n++] = first;
         min_reps = 3;
@@ -91,14 +85,14 @@ static timing measure(bench_fn fn, void *ctx, int min_reps, double budget)
     }
     if (min_reps < 3)
         min_reps = 3;
-    double start = now();
-    while (n < MAX_REPS && (n < min_reps || now() - start < budget)) {
-        t0 = now();
+    double start = gm_clock_seconds();
+    while (n < MAX_REPS && (n < min_reps || gm_clock_seconds() - start < budget)) {
+        t0 = gm_clock_seconds();
         if (fn(ctx) != 0) {
             fprintf(stderr, "bench: the measured call failed\n");
             exit(1);
         }
-        t[n++] = now() - t0;
+        t[n++] = gm_clock_seconds() - t0;
     }
     timing r = {.reps = n};
     r.median = median_of(t, n);
@@ -265,20 +259,20 @@ static int mode_ode(int argc, char **argv)
         }
     }
     /* a warm-up round, then rounds until the budget is spent */
-    double t0 = now();
+    double t0 = gm_clock_seconds();
     for (size_t i = 0; i < nc; i++)
         if (ode_run(&cfg[i]) != 0) {
             fprintf(stderr, "bench: ODE configuration %zu failed\n", i);
             return 1;
         }
-    double round = now() - t0, budget = 15.0 * scale;
+    double round = gm_clock_seconds() - t0, budget = 15.0 * scale;
     int rounds = (int)fmin(MAX_REPS, fmax(5, budget / fmax(round, 1e-6)));
     for (int r = 0; r < rounds; r++)
         for (size_t i = 0; i < nc; i++) {
-            double a = now();
+            double a = gm_clock_seconds();
             if (ode_run(&cfg[i]) != 0)
                 return 1;
-            cfg[i].t[r] = now() - a;
+            cfg[i].t[r] = gm_clock_seconds() - a;
         }
     printf("integrator\tpasses\ttolerance\terr_T\terr_msd\terr_max\terror_estimate\tsteps\t"
            "median_s\tmin_s\tmax_s\treps\n");

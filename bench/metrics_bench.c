@@ -10,17 +10,11 @@
 #include <time.h>
 
 #include "server/metrics.h"
+#include "core/clock.h"
 
 #define CALLS 2000000
 
 static gm_metrics *m;
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
 
 static void *hammer(void *arg)
 {
@@ -44,12 +38,12 @@ static double run(int threads)
     double t[7];
     for (int r = 0; r < 7; r++) {
         pthread_t th[2];
-        double t0 = now();
+        double t0 = gm_clock_seconds();
         for (int k = 0; k < threads; k++)
             pthread_create(&th[k], NULL, hammer, NULL);
         for (int k = 0; k < threads; k++)
             pthread_join(th[k], NULL);
-        t[r] = (now() - t0) / CALLS * 1e9; /* ns per request per thread */
+        t[r] = (gm_clock_seconds() - t0) / CALLS * 1e9; /* ns per request per thread */
     }
     qsort(t, 7, sizeof t[0], cmp);
     printf("| %d | %.1f | %.1f | %.1f |\n", threads, t[3], t[0], t[6]);

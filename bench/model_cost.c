@@ -19,15 +19,9 @@
 #include "api/request.h"
 #include "core/calibration.h"
 #include "core/scene.h"
+#include "core/clock.h"
 
 #define REPS 201
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static int cmp(const void *a, const void *b)
 {
@@ -73,19 +67,19 @@ int main(int argc, char **argv)
         gm_scene_solve(req.scene, &err);
         const gm_scene *s = req.scene;
         for (int r = -1; r < REPS; r++) { /* r = -1: warm-up */
-            double t0 = now();
+            double t0 = gm_clock_seconds();
             gm_api_reply reply;
             gm_api_handle(GM_ENDPOINT_DIFFUSION, body, len, NULL, &reply);
-            double t1 = now();
+            double t1 = gm_clock_seconds();
             gm_api_reply_free(&reply);
             double g[GM_CAL_GROUPS];
             gm_cal_estimate est;
-            double t2 = now();
+            double t2 = gm_clock_seconds();
             for (size_t k = 0; k < s->mix->n; k++) {
                 gm_calibration_groups(s->mix, k, s->T_tr, s->T_rot, g);
                 gm_calibration_estimate((int)s->model, g, &est);
             }
-            double t3 = now();
+            double t3 = gm_clock_seconds();
             if (r >= 0) {
                 t_answer[r] = t1 - t0;
                 t_est[r] = t3 - t2;

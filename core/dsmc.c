@@ -12,7 +12,7 @@
 
 #include "cooling.h"
 #include "limits.h"
-#include "scene.h"
+#include "clock.h"
 
 /* Candidates between two checks of the deadline and the stop flag (about a
  * millisecond of work). */

@@ -9,6 +9,7 @@
  * evaluated at T / T_0^tr and scaled back by sqrt(T_0^tr): temperatures that
  * fall to 1e-600 (t = 1e300) neither underflow nor turn the rates into NaN. */
 #include "evolve.h"
+#include "clock.h"
 
 #include <float.h>
 #include <math.h>

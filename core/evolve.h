@@ -23,7 +23,7 @@
 #include <stddef.h>
 
 #include "mixture.h"
-#include "scene.h"
+#include "integrator.h"
 #include "status.h"
 
 typedef struct gm_evolve_options {

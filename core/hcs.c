@@ -13,7 +13,7 @@
 #include "cooling.h"
 #include "cooling_quad.h"
 #include "limits.h"
-#include "scene.h" /* gm_clock_seconds */
+#include "clock.h"
 
 /* Largest change of any ln T in one step: a factor e^4 = 55.  It keeps a far
  * guess from jumping into overflow; ratios of 1e30 still need only ~20 steps. */

@@ -7,7 +7,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "cooling.h"
 #include "evolve.h"
@@ -17,13 +16,6 @@
 #include "extended.h"
 #include "sonine2.h"
 #include "transport.h"
-
-double gm_clock_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 void gm_scene_warn(gm_scene *scene, const char *fmt, ...)
 {

@@ -18,6 +18,8 @@
 
 #include <stddef.h>
 
+#include "clock.h" /* gm_clock_seconds: the deadline's scale */
+#include "integrator.h"
 #include "mixture.h"
 #include "status.h"
 
@@ -29,12 +31,6 @@ enum {
     GM_WANT_DIFFUSION_SERIES = 1u << 1,   /* tau_v(t), D(t) at the times */
     GM_WANT_MSD = 1u << 2                 /* <R_k^2(t)> and the total */
 };
-
-typedef enum {
-    GM_INTEGRATOR_RK8PD = 0,
-    GM_INTEGRATOR_RKF45 = 1,
-    GM_INTEGRATOR_RKCK = 2
-} gm_integrator;
 
 /* Which kinetic theory computes tau_v, D and the MSD (docs/theory.md):
  * the paper's (Maxwellian closure, exponential memory) or the extended
@@ -110,8 +106,5 @@ int gm_scene_solve(gm_scene *scene, gm_error *err);
 
 /* Appends a formatted warning (dropped silently past GM_MAX_WARNINGS). */
 void gm_scene_warn(gm_scene *scene, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-
-/* Monotonic clock in seconds, for deadlines. */
-double gm_clock_seconds(void);
 
 #endif

@@ -8,6 +8,7 @@
 #include <time.h>
 
 #include "server/log.h"
+#include "core/clock.h"
 
 struct gm_guard_slot {
     int used;
@@ -27,13 +28,6 @@ struct gm_guard {
     unsigned long closed;
     gm_guard_slot *table;
 };
-
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
 
 /* Shuts down every connection past its deadline; returns how many. */
 static unsigned guard_sweep(gm_guard *g, double now)
@@ -66,7 +60,7 @@ static void *guard_main(void *arg)
         pthread_cond_timedwait(&g->wake, &g->lock, &until);
         if (g->stopping)
             break;
-        unsigned n = guard_sweep(g, now_seconds());
+        unsigned n = guard_sweep(g, gm_clock_seconds());
         if (n > 0) {
             pthread_mutex_unlock(&g->lock);
             gm_log_info("closed %u connection(s) that took longer than --request-seconds %g to "
@@ -131,7 +125,7 @@ gm_guard_slot *gm_guard_open(gm_guard *g, int fd)
             slot->used = 1;
             slot->fd = fd;
             slot->state = GM_GUARD_WAITING;
-            slot->since = now_seconds();
+            slot->since = gm_clock_seconds();
             break;
         }
     }
@@ -143,7 +137,7 @@ void gm_guard_mark(gm_guard *g, gm_guard_slot *slot, gm_guard_state state)
 {
     if (g == NULL || slot == NULL)
         return;
-    double now = now_seconds();
+    double now = gm_clock_seconds();
     pthread_mutex_lock(&g->lock);
     slot->state = state;
     slot->since = now;

@@ -34,6 +34,7 @@
 #include "server/routes.h"
 #include "server/static.h"
 #include "server/stream.h"
+#include "core/clock.h"
 
 struct gm_server {
     const gm_config *cfg;
@@ -54,13 +55,6 @@ struct gm_server {
 };
 
 static const gm_header retry_after[] = {{MHD_HTTP_HEADER_RETRY_AFTER, "1"}, {NULL, NULL}};
-
-static double monotonic_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
 
 int gm_server_cors_enabled(const gm_server *srv) { return gm_cors_enabled(&srv->cfg->cors); }
 
@@ -97,7 +91,7 @@ static void job_run(void *arg)
     gm_request *rq = arg;
     gm_server *srv = rq->srv; /* rq may be gone when the stream returns */
     gm_endpoint endpoint = rq->route->endpoint;
-    double t0 = monotonic_seconds();
+    double t0 = gm_clock_seconds();
     unsigned long long collisions = 0;
     gm_api_options opts;
     memset(&opts, 0, sizeof opts);
@@ -115,14 +109,14 @@ static void job_run(void *arg)
         rq->mem = 0;
         if (gm_stream_sweep(rq, &opts, budget, body_charge)) {
             gm_budget_bind(NULL);
-            gm_metrics_compute(srv->metrics, endpoint, monotonic_seconds() - t0, collisions);
+            gm_metrics_compute(srv->metrics, endpoint, gm_clock_seconds() - t0, collisions);
             return;
         }
     } else {
         gm_api_handle(rq->route->endpoint, rq->body.data != NULL ? rq->body.data : "", rq->body.len,
                       &opts, &rq->reply);
     }
-    gm_metrics_compute(srv->metrics, endpoint, monotonic_seconds() - t0, collisions);
+    gm_metrics_compute(srv->metrics, endpoint, gm_clock_seconds() - t0, collisions);
     gm_body_free(&rq->body);
     /* The body is gone, the reply is held until sent: it counts from now
      * on, even past the limit (it is computed; new requests wait). */
@@ -475,7 +469,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
         atomic_fetch_add(&srv->inflight, 1);
         rq->srv = srv;
         rq->conn = conn;
-        rq->t0 = monotonic_seconds();
+        rq->t0 = gm_clock_seconds();
         snprintf(rq->method, sizeof rq->method, "%s", method);
         snprintf(rq->path, sizeof rq->path, "%s", url);
         const union MHD_ConnectionInfo *info =
@@ -548,13 +542,13 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **con_cls,
     gm_metrics_request(
         srv->metrics,
         gm_metrics_route_index(rq->path, rq->route != NULL && rq->route->kind == GM_ROUTE_STATIC),
-        rq->status, monotonic_seconds() - rq->t0);
+        rq->status, gm_clock_seconds() - rq->t0);
     gm_access a;
     a.method = rq->method;
     a.path = rq->path;
     a.status = rq->status;
     a.bytes = rq->bytes;
-    a.micros = (long long)((monotonic_seconds() - rq->t0) * 1e6);
+    a.micros = (long long)((gm_clock_seconds() - rq->t0) * 1e6);
     a.request_id = rq->request_id;
     a.remote = rq->connrec != NULL && rq->connrec->remote[0] != '\0' ? rq->connrec->remote : NULL;
     a.outcome = termination_name(toe);

@@ -13,6 +13,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "core/clock.h"
+
 typedef struct linger_slot {
     int fd; /* -1: free */
     size_t bytes;
@@ -28,13 +30,6 @@ struct gm_linger {
     unsigned long total;
     linger_slot *table;
 };
-
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
 
 /* Closes slot s (lock held). */
 static void slot_close(gm_linger *l, linger_slot *s)
@@ -77,7 +72,7 @@ static void *linger_main(void *arg)
     struct epoll_event ev[64];
     for (;;) {
         int n = epoll_wait(l->epfd, ev, 64, 250);
-        double now = now_seconds();
+        double now = gm_clock_seconds();
         pthread_mutex_lock(&l->lock);
         if (l->stopping) {
             pthread_mutex_unlock(&l->lock);
@@ -143,7 +138,7 @@ void gm_linger_add(gm_linger *l, int fd)
         close(fd);
         return;
     }
-    double now = now_seconds();
+    double now = gm_clock_seconds();
     pthread_mutex_lock(&l->lock);
     linger_slot *s = NULL;
     for (size_t i = 0; i < l->slots && !l->stopping; i++) {

@@ -15,13 +15,7 @@
 #include "server/config.h"
 #include "server/http.h"
 #include "server/log.h"
-
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
+#include "core/clock.h"
 
 int main(int argc, char **argv)
 {
@@ -94,15 +88,15 @@ int main(int argc, char **argv)
                 inflight);
     gm_server_quiesce(srv);
 
-    double deadline = now_seconds() + cfg.shutdown_seconds;
+    double deadline = gm_clock_seconds() + cfg.shutdown_seconds;
     struct timespec tick = {0, 10 * 1000 * 1000};
-    while (gm_server_inflight(srv) > 0 && now_seconds() < deadline) {
+    while (gm_server_inflight(srv) > 0 && gm_clock_seconds() < deadline) {
         if (sigtimedwait(&stop_signals, NULL, &tick) > 0) {
             gm_log_info("second signal: not waiting for %zu request(s)", gm_server_inflight(srv));
             break;
         }
     }
-    if (gm_server_inflight(srv) > 0 && now_seconds() >= deadline)
+    if (gm_server_inflight(srv) > 0 && gm_clock_seconds() >= deadline)
         gm_log_info("shutdown wait over: %zu request(s) still in flight", gm_server_inflight(srv));
     gm_server_stop(srv);
     gm_log_info("stopped");

@@ -1,0 +1,11 @@
+/* The monotonic clock (core/clock.h). */
+#include "clock.h"
+
+#include <time.h>
+
+double gm_clock_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
