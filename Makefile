@@ -80,13 +80,19 @@ $(BUILD)/libgmapi.a: $(API_OBJ)
 $(BINDIR)/granmix: $(CLI_OBJ) $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ -o $@ $(LDLIBS)
-$(BINDIR)/granmixd: $(SRV_OBJ) $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
+# The server library: everything of granmixd but its main(), with the
+# dashboard's embedded files; the unit suites link it like the binary does.
+$(BUILD)/libgmserver.a: $(filter-out $(BUILD)/server/main.o,$(SRV_OBJ)) $(BUILD)/web/assets.o
+	@rm -f $@; ar rcs $@ $^
+$(BINDIR)/granmixd: $(BUILD)/server/main.o $(BUILD)/libgmserver.a $(BUILD)/libgmapi.a \
+                    $(BUILD)/libgmcore.a
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ -o $@ $(LDLIBS)
 
-$(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
+$(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libgmserver.a $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $< $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a -o $@ $(LDLIBS) -lcmocka -lquadmath
+	$(CC) $(CFLAGS) $< $(BUILD)/libgmserver.a $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a -o $@ \
+	  $(LDLIBS) -lcmocka -lquadmath
 
 # Every unit suite, then every script suite (tests/scripts/*.sh, which get
 # the binaries' folder in GM_BIN).  Each suite prints its own summary line.
@@ -171,7 +177,6 @@ $(BUILD)/web/assets.c: $(BUILD)/tools/embed $(WEB_FILES)
 	$(BUILD)/tools/embed $@ $(WEB_FILES)
 $(BUILD)/web/assets.o: $(BUILD)/web/assets.c web/assets.h
 	$(CC) $(CFLAGS) -c $< -o $@
-$(BINDIR)/granmixd: $(BUILD)/web/assets.o
 $(BUILD)/server/routes.o $(BUILD)/server/static.o: web/assets.h
 
 .PHONY: deps-web figures screenshot

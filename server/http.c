@@ -468,6 +468,8 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
         *con_cls = rq;
         atomic_fetch_add(&srv->inflight, 1);
         rq->srv = srv;
+        rq->cors_enabled = gm_cors_enabled(&srv->cfg->cors);
+        rq->stopping = &srv->stopping;
         rq->conn = conn;
         rq->t0 = gm_clock_seconds();
         snprintf(rq->method, sizeof rq->method, "%s", method);

@@ -4,7 +4,6 @@
 #include <string.h>
 
 #include "server/cors.h"
-#include "server/http.h"
 #include "server/request.h"
 
 /* Sent when even a problem document cannot be allocated. */
@@ -33,7 +32,7 @@ int gm_respond_response(gm_request *rq, int status, const char *content_type,
         MHD_add_response_header(resp, MHD_HTTP_HEADER_CONTENT_TYPE, content_type);
     MHD_add_response_header(resp, "X-Content-Type-Options", "nosniff");
     MHD_add_response_header(resp, "X-Request-ID", rq->request_id);
-    if (gm_server_cors_enabled(rq->srv)) {
+    if (rq->cors_enabled) {
         MHD_add_response_header(resp, MHD_HTTP_HEADER_VARY, "Origin");
         if (rq->allow_origin[0] != '\0') {
             MHD_add_response_header(resp, MHD_HTTP_HEADER_ACCESS_CONTROL_ALLOW_ORIGIN,
@@ -43,7 +42,7 @@ int gm_respond_response(gm_request *rq, int status, const char *content_type,
     }
     for (const gm_header *h = extra; h != NULL && h->name != NULL; h++)
         MHD_add_response_header(resp, h->name, h->value);
-    if (rq->close_after || gm_server_stopping(rq->srv))
+    if (rq->close_after || (rq->stopping != NULL && atomic_load(rq->stopping)))
         MHD_add_response_header(resp, MHD_HTTP_HEADER_CONNECTION, "close");
 
     enum MHD_Result r = MHD_queue_response(rq->conn, (unsigned)status, resp);

@@ -3,8 +3,9 @@
  * what is open without it, the header's syntax, the constant-time
  * comparison, and the 401 answers.
  *
- * The server is not a library, so auth.c is compiled in here, with the
- * responder it calls replaced by a recorder. */
+ * It links the server library, with the responder auth.c calls replaced by
+ * a recorder: the definition here wins over the library's (the archive's
+ * respond.o is never pulled in). */
 /* clang-format off: cmocka needs these first, in this order */
 #include <stdarg.h>
 #include <stddef.h>
@@ -13,13 +14,17 @@
 #include <cmocka.h>
 /* clang-format on */
 
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "server/auth.c"
+#include <microhttpd.h>
+
+#include "server/auth.h"
+#include "server/request.h"
 
 static int last_status;
 static char last_www[256], last_slug[64];

@@ -3,7 +3,7 @@
  * closed one is forgotten, marks restart the clock, and without a limit
  * nothing is timed.
  *
- * The server is not a library, so its files are compiled in here. */
+ * They link the server library (libgmserver.a), as granmixd does. */
 /* clang-format off: cmocka needs these first, in this order */
 #include <stdarg.h>
 #include <stddef.h>
@@ -18,8 +18,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include "server/guard.c"
-#include "server/log.c"
+#include "server/guard.h"
+#include "server/log.h"
 
 /* 1 when the peer of our end sees the end of the stream within ms. */
 static int peer_closed(int peer, int ms)

@@ -3,7 +3,7 @@
  * origin list, request ids, the connection accounting of the soft limits,
  * the compute pool's bound, and the option parser.
  *
- * The server is not a library, so its files are compiled in here. */
+ * They link the server library (libgmserver.a), as granmixd does. */
 /* clang-format off: cmocka needs these first, in this order */
 #include <stdarg.h>
 #include <stddef.h>
@@ -20,14 +20,14 @@
 
 #include "api/budget.h"
 #include "api/buf.h"
-#include "server/body.c"
-#include "server/compute.c"
-#include "server/config.c"
-#include "server/conns.c"
-#include "server/cors.c"
-#include "server/headers.c"
-#include "server/hosts.c"
-#include "server/reqid.c"
+#include "server/body.h"
+#include "server/compute.h"
+#include "server/config.h"
+#include "server/conns.h"
+#include "server/cors.h"
+#include "server/headers.h"
+#include "server/hosts.h"
+#include "server/reqid.h"
 
 static void test_accept(void **state)
 {
