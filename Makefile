@@ -138,11 +138,11 @@ deps-build:
 deps-check:
 	@pkg-config --exists $(PKGS) || { echo "build dependencies missing: run 'make deps'"; exit 1; }
 
-# Refreshes the computed examples in api/openapi.json from the CLI, then
-# embeds the document as a C string (api/openapi.c, served at /openapi.json).
+# Refreshes the computed examples in api/openapi.json from the CLI.  The
+# document itself is embedded into granmixd at build time, with the
+# dashboard's files (web/embed.c, build/web/assets.c).
 openapi: $(BINDIR)/granmix
 	python3 api/openapi_examples.py $(BINDIR) api/openapi.json
-	python3 api/openapi_embed.py api/openapi.json > api/openapi.c.tmp && mv api/openapi.c.tmp api/openapi.c
 
 format:
 	clang-format -i core/*.[ch] server/*.[ch]
@@ -172,12 +172,12 @@ WEB_FILES := web/index.html $(sort $(wildcard web/*.js web/*.css web/*.svg web/v
 $(BUILD)/tools/embed: web/embed.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O2 $(WARN) $< -o $@
-$(BUILD)/web/assets.c: $(BUILD)/tools/embed $(WEB_FILES)
+$(BUILD)/web/assets.c: $(BUILD)/tools/embed $(WEB_FILES) api/openapi.json
 	@mkdir -p $(dir $@)
-	$(BUILD)/tools/embed $@ $(WEB_FILES)
+	$(BUILD)/tools/embed $@ $(WEB_FILES) /openapi.json=api/openapi.json
 $(BUILD)/web/assets.o: $(BUILD)/web/assets.c web/assets.h
 	$(CC) $(CFLAGS) -c $< -o $@
-$(BUILD)/server/routes.o $(BUILD)/server/static.o: web/assets.h
+$(BUILD)/server/routes.o $(BUILD)/server/static.o $(BUILD)/server/http.o: web/assets.h
 
 .PHONY: deps-web figures screenshot
 test: deps-web

@@ -9,8 +9,8 @@ server sends) and writes the answer into the response example of the same
 name: the 200 JSON example, the 400 or 422 problem example, and the text/csv
 example (the "fig1" request with --csv).  With --check nothing is written;
 the exit status is 1 when an answer's status differs from the documented one
-or a stored example is out of date (other than by rounding).  `make openapi` runs it, then embeds the
-document (api/openapi_embed.py)."""
+or a stored example is out of date (other than by rounding).  `make openapi` runs it; the build embeds
+the document into granmixd (web/embed.c)."""
 import json
 import subprocess
 import sys

@@ -19,7 +19,6 @@
 #include "api/budget.h"
 #include "api/example.h"
 #include "api/handle.h"
-#include "api/openapi.h"
 #include "server/auth.h"
 #include "server/bindhint.h"
 #include "server/compute.h"
@@ -34,6 +33,7 @@
 #include "server/routes.h"
 #include "server/static.h"
 #include "server/stream.h"
+#include "web/assets.h"
 #include "core/clock.h"
 
 struct gm_server {
@@ -178,9 +178,13 @@ static int respond_get(gm_request *rq)
                           sizeof GM_HEALTHZ_BODY - 1, 0, NULL);
     case GM_ROUTE_VERSION:
         return gm_respond(rq, MHD_HTTP_OK, json, srv->version_body, srv->version_length, 0, NULL);
-    case GM_ROUTE_OPENAPI:
-        return gm_respond(rq, MHD_HTTP_OK, json, (char *)gm_openapi_json, gm_openapi_json_length, 0,
-                          NULL);
+    case GM_ROUTE_OPENAPI: {
+        /* api/openapi.json, embedded at build time with the dashboard */
+        const gm_web_asset *doc = gm_web_asset_find("/openapi.json");
+        if (doc == NULL)
+            break;
+        return gm_respond(rq, MHD_HTTP_OK, json, (char *)doc->data, doc->length, 0, NULL);
+    }
     case GM_ROUTE_EXAMPLE:
         return gm_respond(rq, MHD_HTTP_OK, json, srv->example_body, srv->example_length, 0, NULL);
     case GM_ROUTE_STATIC:

@@ -6,7 +6,9 @@
  * lookup is an exact match of the whole URL path against the table, so no
  * path (../, encoded or not) can reach anything else.
  *
- * URL paths: web/index.html is "/"; every other file web/X is "/web/X". */
+ * URL paths: web/index.html is "/"; every other file web/X is "/web/X";
+ * the API's description, api/openapi.json, is "/openapi.json" (served by
+ * its own route, GET /openapi.json, not by the dashboard's). */
 #ifndef GM_WEB_ASSETS_H
 #define GM_WEB_ASSETS_H
 
