@@ -9,15 +9,7 @@
 
 #include "buf.h"
 #include "request.h"
-
-/* Ceiling of one response body: past it rendering fails with
- * GM_BUF_TOO_BIG, never a truncated document. */
-#define GM_API_MAX_RESPONSE ((size_t)64 << 20)
-
-/* Most numbers (series values and times) one response may hold; a number
- * takes at most 25 bytes with its comma, so this keeps within the ceiling.
- * Requests past it are refused before any computing (422 at /times). */
-#define GM_API_MAX_VALUES 2000000
+#include "response_limits.h" /* GM_API_MAX_RESPONSE, GM_API_MAX_VALUES */
 
 /* Writes the JSON response of req (its scene solved successfully), compact,
  * keys in the documented order, no trailing newline.  Returns out's status. */

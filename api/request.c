@@ -14,7 +14,7 @@
 #include "loggrid.h"
 #include "json_write.h"
 #include "numwriter.h"
-#include "render.h"
+#include "response_limits.h"
 
 /* Longest pointer built from fixed field names ("/species/255/inertia"). */
 #define GM_PTR_SIZE 96

@@ -14,7 +14,7 @@
 #include <stddef.h>
 
 #include "core/scene.h"
-#include "handle.h"
+#include "endpoint.h"
 #include "problem.h"
 
 struct cJSON;

@@ -18,8 +18,8 @@
 #include <stddef.h>
 
 #include "buf.h"
-#include "handle.h"
-#include "sweep.h"
+#include "endpoint.h"
+#include "sweep_meta.h"
 
 /* The header line of shard k of n (points [first, end) of points). */
 void gm_shard_put_header(gm_buf *b, size_t k, size_t n, size_t first, size_t end, size_t points,

@@ -19,9 +19,8 @@
 #include "numwriter.h"
 #include "render.h"
 #include "request.h"
-#include "run.h"
+#include "pipeline.h"
 
-static const char gm_type_json[] = "application/json";
 
 static const char *const gm_sim_fields[] = {"particles", "replicas", "seed"};
 #define GM_N_SIM_FIELDS (sizeof gm_sim_fields / sizeof gm_sim_fields[0])

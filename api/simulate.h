@@ -39,10 +39,10 @@
 #include <stdint.h>
 
 #include "buf.h"
-#include "handle.h"
+#include "endpoint.h"
 #include "problem.h"
 #include "request.h"
-#include "run.h"
+#include "pipeline.h"
 
 struct cJSON;
 struct gm_dsmc_result;

@@ -19,7 +19,7 @@
 #include "problem.h"
 #include "render.h"
 #include "request.h"
-#include "run.h"
+#include "pipeline.h"
 #include "shard.h"
 #include "simulate.h"
 
@@ -35,9 +35,7 @@
 /* Longest axis path accepted, in bytes. */
 #define GM_SWEEP_PATH_MAX 256
 
-static const char gm_type_json[] = "application/json";
 static const char gm_type_ndjson[] = "application/x-ndjson";
-static const char gm_type_csv[] = "text/csv; charset=utf-8";
 
 static const char *const gm_sweep_fields[] = {"endpoint", "base", "axes", "continuation"};
 enum { SW_ENDPOINT, SW_BASE, SW_AXES, SW_CONTINUATION };
@@ -840,47 +838,6 @@ void gm_sweep_meta_of(const gm_sweep *sw, gm_sweep_meta *m)
     m->stats = sw->stats;
     m->too_large = sw->too_large;
     m->too_large_points = sw->too_large_points;
-}
-
-void gm_sweep_put_meta(gm_buf *b, const gm_sweep_meta *m)
-{
-    const gm_sweep_stats *st = &m->stats;
-    gm_buf_puts(b, "\"meta\":{\"version\":");
-    gm_json_put_string(b, GM_VERSION);
-    gm_json_put_key(b, "endpoint", 0);
-    gm_json_put_string(b, gm_endpoint_name(m->endpoint));
-    gm_json_put_key(b, "points", 0);
-    gm_json_put_long(b, (long)st->points);
-    gm_json_put_key(b, "succeeded", 0);
-    gm_json_put_long(b, (long)st->succeeded);
-    gm_json_put_key(b, "failed", 0);
-    gm_json_put_long(b, (long)st->failed);
-    gm_json_put_key(b, "continuation", 0);
-    gm_buf_puts(b, m->continuation ? "true" : "false");
-    gm_json_put_key(b, "hcs_iterations", 0);
-    gm_json_put_long(b, st->hcs_iterations);
-    gm_json_put_key(b, "warnings", 0);
-    gm_buf_putc(b, '[');
-    int first = 1;
-    char text[GM_WARNING_SIZE];
-    if (st->out_of_budget > 0) {
-        snprintf(text, sizeof text,
-                 "the compute budget of %g s ran out: %zu point(s) were not computed and carry a "
-                 "503 budget-exceeded problem document",
-                 m->budget, st->out_of_budget);
-        gm_json_put_string(b, text);
-        first = 0;
-    }
-    if (m->too_large) {
-        snprintf(text, sizeof text,
-                 "the output reached the %zu MiB ceiling: %zu point(s) carry a 422 "
-                 "sweep-too-large problem document instead of their response",
-                 GM_SWEEP_MAX_BYTES >> 20, m->too_large_points);
-        if (!first)
-            gm_buf_putc(b, ',');
-        gm_json_put_string(b, text);
-    }
-    gm_buf_puts(b, "]}");
 }
 
 static void gm_put_meta(const gm_sweep *sw, gm_buf *b)

@@ -57,7 +57,8 @@
 
 #include <stddef.h>
 
-#include "handle.h"
+#include "endpoint.h"
+#include "sweep_meta.h"
 
 struct cJSON;
 
@@ -67,8 +68,6 @@ struct cJSON;
  * request take about a second. */
 #define GM_SWEEP_MAX_POINTS 10000
 
-/* Ceiling of the whole output, as of any single response (64 MiB). */
-#define GM_SWEEP_MAX_BYTES ((size_t)64 << 20)
 
 typedef struct gm_sweep gm_sweep;
 
@@ -76,16 +75,6 @@ typedef struct gm_sweep gm_sweep;
  * nonzero to stop the sweep (its reader has gone away). */
 typedef int (*gm_sweep_emit)(void *ctx, const char *data, size_t length);
 
-/* What a finished sweep did (for meta, tests and benchmarks). */
-typedef struct gm_sweep_stats {
-    size_t points;        /* grid points */
-    size_t done;          /* points emitted so far */
-    size_t succeeded;     /* with a response */
-    size_t failed;        /* with a problem document */
-    size_t out_of_budget; /* of the failed: not computed, the budget had run out */
-    long hcs_iterations;  /* HCS iterations over all points */
-    double seconds;       /* wall time of gm_sweep_run */
-} gm_sweep_stats;
 
 /* Parses and checks a sweep request body (the strict JSON rules of any
  * request; the axes are resolved in the base).  Returns the sweep, ready
@@ -106,16 +95,6 @@ int gm_sweep_run(gm_sweep *sw, gm_sweep_emit emit, void *ctx);
 /* Counters of the sweep so far. */
 void gm_sweep_get_stats(const gm_sweep *sw, gm_sweep_stats *stats);
 
-/* Everything the closing "meta" of a sweep says, for merging shards. */
-typedef struct gm_sweep_meta {
-    gm_endpoint endpoint;
-    gm_format format;
-    int continuation;
-    double budget;
-    gm_sweep_stats stats; /* points: the whole grid; the others: the points written */
-    int too_large;
-    size_t too_large_points;
-} gm_sweep_meta;
 
 /* Makes sw compute shard k of n (1 <= k <= n) when it runs: the points
  * [P (k-1)/n, P k/n) of the P in row-major order (a shard may be empty).
@@ -131,8 +110,6 @@ int gm_sweep_set_shard(gm_sweep *sw, size_t k, size_t n);
 /* The meta of sw so far, and its JSON ("meta":{...}) as the sweep writes
  * it. */
 void gm_sweep_meta_of(const gm_sweep *sw, gm_sweep_meta *meta);
-struct gm_buf;
-void gm_sweep_put_meta(struct gm_buf *b, const gm_sweep_meta *meta);
 
 /* Frees the sweep; NULL is a no-op. */
 void gm_sweep_free(gm_sweep *sw);

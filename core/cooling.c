@@ -21,12 +21,6 @@ static inline double rot_term(const gm_mixture *mix, const double *T_rot, size_t
     return mix->rotates[k] ? T_rot[k] / (mix->mass[k] * mix->inertia[k]) : 0.0;
 }
 
-double gm_collision_frequency(const gm_mixture *mix, size_t k, size_t i, const double *T_tr)
-{
-    double v = T_tr[k] / mix->mass[k] + T_tr[i] / mix->mass[i];
-    return mix->nu_coef[k * mix->n + i] * sqrt(v);
-}
-
 /* One pair's translational rate, with the magnitude of its terms in *mag and
  * its loss part (the bracket terms quadratic in the impulses) in *loss.  The
  * loss part is 2/tau_v,ki (eq. tauvconst: tau_v^-1 = tau_ad^-1 - xi/2, and

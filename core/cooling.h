@@ -11,10 +11,8 @@
 
 #include <stddef.h>
 
+#include "collision.h" /* gm_collision_frequency */
 #include "mixture.h"
-
-/* nu_ki = (4 sqrt(2 pi)/3) n_i sigma_ki^2 g2_ki sqrt(T_k/m_k + T_i/m_i). */
-double gm_collision_frequency(const gm_mixture *mix, size_t k, size_t i, const double *T_tr);
 
 /* xi_ki^tr and xi_ki^rot (0 when k does not rotate). */
 double gm_cooling_rate_tr_pair(const gm_mixture *mix, size_t k, size_t i, const double *T_tr,

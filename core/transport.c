@@ -7,7 +7,7 @@
 
 #include <math.h>
 
-#include "cooling.h"
+#include "collision.h"
 
 double gm_tau_v_ad_inv_pair(const gm_mixture *mix, size_t k, size_t i, const double *T_tr)
 {

@@ -1,19 +1,22 @@
-/* The request path of gm_api_handle in pieces, for a caller that holds a
- * parsed request tree instead of bytes: the sweep (api/sweep.c) runs every
+/* The pipeline every endpoint plugs into: one request from bytes (or a
+ * parsed tree) to a reply, in pieces.  The sweep (api/sweep*.c) runs every
  * grid point through exactly these functions, so a point's response is
- * what the endpoint returns for that request.
+ * what the endpoint returns for that request; the simulation solves its
+ * theory side with them.
  *
  *   gm_api_solve:  tree --validate--> gm_request --gm_scene_solve--> solved
  *   gm_api_render: solved request --> JSON (or CSV) text
  *
- * gm_api_handle is gm_request_read_json + gm_api_solve + gm_api_render. */
-#ifndef GM_API_RUN_H
-#define GM_API_RUN_H
+ * An endpoint is a gm_endpoint_handler; handle.c holds the table of them.
+ * Return convention of api/ (docs/hacking.md): 0 on success, -1 with a
+ * problem document filled; handlers always fill their reply. */
+#ifndef GM_API_PIPELINE_H
+#define GM_API_PIPELINE_H
 
 #include <stddef.h>
 
 #include "buf.h"
-#include "handle.h"
+#include "endpoint.h"
 #include "problem.h"
 #include "request.h"
 
@@ -46,5 +49,17 @@ int gm_api_render(const gm_request *req, gm_buf *out, gm_problem *p);
 /* Fills reply with the problem document p (as gm_api_handle does for any
  * failure).  p stays owned by the caller. */
 void gm_api_reply_problem(gm_api_reply *reply, gm_problem *p);
+
+/* An endpoint: request bytes in, reply out (always filled; a problem
+ * document on failure).  body may be NULL when length is 0. */
+typedef void gm_endpoint_handler(gm_endpoint endpoint, const char *body, size_t length,
+                                 const gm_api_options *opts, gm_api_reply *reply);
+
+/* temperatures, diffusion and msd: parse, solve, render. */
+gm_endpoint_handler gm_pipeline_handle;
+
+/* Ends a reply's body with a newline (every body does), in place when its
+ * allocation has room. */
+void gm_api_end_with_newline(gm_api_reply *reply);
 
 #endif
