@@ -6,7 +6,7 @@
 #   make deps     installs (or prints how to install) the Debian packages
 #   make SAN=1 …  the same with AddressSanitizer + UndefinedBehaviorSanitizer (build-san/)
 #   make TSAN=1 … the same with ThreadSanitizer (build-tsan/, bin-tsan/); make tsan-test
-#   make lint     clang-format check and cppcheck
+#   make lint     the layers checked (no include against them, no cycle), clang-format, cppcheck
 
 CC      ?= cc
 PREFIX  ?= /usr/local
@@ -144,11 +144,20 @@ deps-check:
 openapi: $(BINDIR)/granmix
 	python3 api/openapi_examples.py $(BINDIR) api/openapi.json
 
+# Every C file of the project: the layers, the tools, the tests, the benchmarks.
+C_ALL := $(sort $(wildcard core/*.[ch] api/*.[ch] cli/*.[ch] server/*.[ch] web/*.[ch] mpi/*.[ch] \
+           bench/*.[ch] tests/unit/*.[ch] tests/fuzz/*.[ch]))
 format:
-	clang-format -i core/*.[ch] server/*.[ch]
+	clang-format -i $(C_ALL)
+# The layering (tests/lint/check_layers.py: who may include whom, no include
+# cycle), the format, then cppcheck over the same files (cppcheck cannot
+# read __float128 literals such as 1.5Q: test_cooling_quad.c, whose
+# reference constants need them, is the one file it skips).
 lint:
-	clang-format --dry-run --Werror core/*.[ch] server/*.[ch]
-	cppcheck --quiet --error-exitcode=1 --enable=warning,performance,portability -I. core api cli server
+	python3 tests/lint/check_layers.py
+	clang-format --dry-run --Werror $(C_ALL)
+	cppcheck --quiet --error-exitcode=1 --enable=warning,performance,portability \
+	  --suppress=missingIncludeSystem -I. $(filter-out tests/unit/test_cooling_quad.c,$(C_ALL))
 
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin

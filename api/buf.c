@@ -107,15 +107,9 @@ int gm_buf_append(gm_buf *b, const void *p, size_t n)
     return GM_BUF_OK;
 }
 
-int gm_buf_puts(gm_buf *b, const char *s)
-{
-    return gm_buf_append(b, s, strlen(s));
-}
+int gm_buf_puts(gm_buf *b, const char *s) { return gm_buf_append(b, s, strlen(s)); }
 
-int gm_buf_putc(gm_buf *b, char c)
-{
-    return gm_buf_append(b, &c, 1);
-}
+int gm_buf_putc(gm_buf *b, char c) { return gm_buf_append(b, &c, 1); }
 
 char *gm_buf_take(gm_buf *b, size_t *len)
 {

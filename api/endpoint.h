@@ -24,8 +24,8 @@ struct gm_dsmc_result;
 struct gm_error;
 
 typedef struct gm_api_options {
-    gm_format format;        /* CSV: the series as a table (series endpoints only) */
-    double compute_seconds;  /* compute budget of this request; <= 0: the default */
+    gm_format format;       /* CSV: the series as a table (series endpoints only) */
+    double compute_seconds; /* compute budget of this request; <= 0: the default */
     /* The simulation (api/simulate.h): simulate_seconds bounds its work
      * (<= 0: compute_seconds); progress, when set, is called about once a
      * second on the calling thread while it runs (nonzero: stop it). */
@@ -39,8 +39,8 @@ typedef struct gm_api_options {
      * set, what runs it instead of gm_dsmc_run (same contract; the MPI
      * program spreads the replicas over its ranks with it). */
     size_t simulate_threads;
-    int (*simulate_run)(void *ctx, const struct gm_dsmc_params *params,
-                        struct gm_dsmc_result *res, struct gm_error *err);
+    int (*simulate_run)(void *ctx, const struct gm_dsmc_params *params, struct gm_dsmc_result *res,
+                        struct gm_error *err);
     void *simulate_run_ctx;
 } gm_api_options;
 

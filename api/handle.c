@@ -25,10 +25,8 @@ static void simulate_entry(gm_endpoint endpoint, const char *body, size_t length
 }
 
 static gm_endpoint_handler *const handlers[] = {
-    [GM_ENDPOINT_TEMPERATURES] = gm_pipeline_handle,
-    [GM_ENDPOINT_DIFFUSION] = gm_pipeline_handle,
-    [GM_ENDPOINT_MSD] = gm_pipeline_handle,
-    [GM_ENDPOINT_SWEEP] = sweep_entry,
+    [GM_ENDPOINT_TEMPERATURES] = gm_pipeline_handle, [GM_ENDPOINT_DIFFUSION] = gm_pipeline_handle,
+    [GM_ENDPOINT_MSD] = gm_pipeline_handle,          [GM_ENDPOINT_SWEEP] = sweep_entry,
     [GM_ENDPOINT_SIMULATE] = simulate_entry,
 };
 

@@ -460,13 +460,26 @@ static void gm_check_value(gm_checker *c, int depth)
         return;
     }
     switch (b) {
-    case '{': gm_check_object(c, depth); return;
-    case '[': gm_check_array(c, depth); return;
-    case '"': gm_check_string(c, 0); return;
-    case 't': gm_check_literal(c, "true"); return;
-    case 'f': gm_check_literal(c, "false"); return;
-    case 'n': gm_check_literal(c, "null"); return;
-    default: break;
+    case '{':
+        gm_check_object(c, depth);
+        return;
+    case '[':
+        gm_check_array(c, depth);
+        return;
+    case '"':
+        gm_check_string(c, 0);
+        return;
+    case 't':
+        gm_check_literal(c, "true");
+        return;
+    case 'f':
+        gm_check_literal(c, "false");
+        return;
+    case 'n':
+        gm_check_literal(c, "null");
+        return;
+    default:
+        break;
     }
     if (b == '-' || (b >= '0' && b <= '9')) {
         gm_check_number(c);

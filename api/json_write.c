@@ -71,12 +71,24 @@ int gm_json_put_string_n(gm_buf *b, const char *s, size_t len)
             esc = "\\\\";
         } else if (c < 0x20) {
             switch (c) {
-            case '\b': esc = "\\b"; break;
-            case '\f': esc = "\\f"; break;
-            case '\n': esc = "\\n"; break;
-            case '\r': esc = "\\r"; break;
-            case '\t': esc = "\\t"; break;
-            default: snprintf(tmp, sizeof tmp, "\\u%04x", c); esc = tmp;
+            case '\b':
+                esc = "\\b";
+                break;
+            case '\f':
+                esc = "\\f";
+                break;
+            case '\n':
+                esc = "\\n";
+                break;
+            case '\r':
+                esc = "\\r";
+                break;
+            case '\t':
+                esc = "\\t";
+                break;
+            default:
+                snprintf(tmp, sizeof tmp, "\\u%04x", c);
+                esc = tmp;
             }
         } else if (c >= 0x80) {
             n = gm_utf8_sequence(u + i, len - i);

@@ -7,10 +7,7 @@
 
 #include "json_write.h"
 
-void gm_problem_init(gm_problem *p)
-{
-    memset(p, 0, sizeof *p);
-}
+void gm_problem_init(gm_problem *p) { memset(p, 0, sizeof *p); }
 
 void gm_problem_free(gm_problem *p)
 {
@@ -104,10 +101,7 @@ void gm_problem_add_key(gm_problem *p, int kind, const char *parent, const char 
     va_end(ap);
 }
 
-size_t gm_problem_count(const gm_problem *p)
-{
-    return p->n_errors + p->n_dropped;
-}
+size_t gm_problem_count(const gm_problem *p) { return p->n_errors + p->n_dropped; }
 
 void gm_problem_set(gm_problem *p, int status, const char *slug, const char *title, const char *fmt,
                     ...)

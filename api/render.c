@@ -85,9 +85,15 @@ static const char *const gm_cal_words[GM_CAL_QUANTITIES] = {"temperatures", "D",
  * 99 % above (docs/theory.md). */
 #define GM_MODEL_FEW_NEIGHBOURS 3.0
 
-static const char *const gm_group_names[GM_CAL_GROUPS] = {
-    "eps", "beta", "ln_mass_ratio", "ln_size_ratio", "inertia", "packing_fraction",
-    "number_fraction", "spin_precession", "ln_temperature_ratio"};
+static const char *const gm_group_names[GM_CAL_GROUPS] = {"eps",
+                                                          "beta",
+                                                          "ln_mass_ratio",
+                                                          "ln_size_ratio",
+                                                          "inertia",
+                                                          "packing_fraction",
+                                                          "number_fraction",
+                                                          "spin_precession",
+                                                          "ln_temperature_ratio"};
 
 static void gm_put_estimate(gm_buf *b, const char *key, double value, double uncertainty, int first)
 {
@@ -114,8 +120,8 @@ static void gm_model_estimates(const gm_scene *s, gm_cal_estimate *est, double *
     }
 }
 
-static void gm_render_model(const gm_request *req, const gm_cal_estimate *est,
-                            const double *groups, gm_buf *b)
+static void gm_render_model(const gm_request *req, const gm_cal_estimate *est, const double *groups,
+                            gm_buf *b)
 {
     const gm_scene *s = req->scene;
     size_t n = s->mix->n;
@@ -130,8 +136,7 @@ static void gm_render_model(const gm_request *req, const gm_cal_estimate *est,
         for (size_t k = 1; k < n; k++)
             if (est[k].value[q] > est[worst].value[q] || isnan(est[worst].value[q]))
                 worst = k;
-        gm_put_estimate(b, gm_cal_names[q], est[worst].value[q], est[worst].uncertainty[q],
-                        q == 0);
+        gm_put_estimate(b, gm_cal_names[q], est[worst].value[q], est[worst].uncertainty[q], q == 0);
     }
     gm_buf_putc(b, '}');
     gm_json_put_key(b, "species", 0);
@@ -185,9 +190,9 @@ static void gm_model_warnings(const gm_request *req, const gm_cal_estimate *est,
             double v = est[k].value[q];
             if (!(v > GM_MODEL_WARN_DEVIATION) || !gm_returns(req->endpoint, q))
                 continue;
-            int wn = snprintf(w + used, sizeof w - used, "%s%s %.0f %% (+- %.0f %%)",
-                              used ? ", " : "", gm_cal_words[q], 100 * v,
-                              100 * est[k].uncertainty[q]);
+            int wn =
+                snprintf(w + used, sizeof w - used, "%s%s %.0f %% (+- %.0f %%)", used ? ", " : "",
+                         gm_cal_words[q], 100 * v, 100 * est[k].uncertainty[q]);
             if (wn < 0 || (size_t)wn >= sizeof w - used)
                 break;
             used += (size_t)wn;
@@ -204,10 +209,10 @@ static void gm_model_warnings(const gm_request *req, const gm_cal_estimate *est,
                  "species \"%s\" is expected to deviate from the simulation by %s (the %s "
                  "model, meta.model); check with /v1/simulate (the same request with a "
                  "\"simulation\" object added)%s",
-                 gm_request_name(req, k), w,
-                 s->model == GM_MODEL_EXTENDED ? "extended" : "paper's",
-                 s->model == GM_MODEL_EXTENDED ? "" : ", or try the extended model (\"model\" "
-                                                      "set to \"extended\")");
+                 gm_request_name(req, k), w, s->model == GM_MODEL_EXTENDED ? "extended" : "paper's",
+                 s->model == GM_MODEL_EXTENDED ? ""
+                                               : ", or try the extended model (\"model\" "
+                                                 "set to \"extended\")");
         if (*n_written > 0)
             gm_buf_putc(b, ',');
         gm_json_put_string(b, line);

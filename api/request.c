@@ -43,7 +43,7 @@ typedef struct gm_input {
     double eps, beta;
     gm_pair_in *pairs; /* restitution.pairs, malloc'ed; NULL when absent */
     size_t n_pairs;
-    int model; /* gm_model; -1 when invalid */
+    int model;                               /* gm_model; -1 when invalid */
     int pair_correlation, start, integrator; /* -1 when invalid */
     double tolerance;
     int has_tolerance;
@@ -53,9 +53,8 @@ typedef struct gm_input {
     int times_ok;
 } gm_input;
 
-static const char *const gm_top_fields[] = {"species",   "restitution", "pair_correlation",
-                                            "start",     "times",       "tolerance",
-                                            "integrator", "model"};
+static const char *const gm_top_fields[] = {"species", "restitution", "pair_correlation", "start",
+                                            "times",   "tolerance",   "integrator",       "model"};
 enum {
     TOP_SPECIES,
     TOP_RESTITUTION,
@@ -163,11 +162,11 @@ static void gm_missing(gm_problem *p, const char *ptr, const char *what)
     gm_problem_add(p, GM_PROBLEM_SHAPE, ptr, "is required: %s", what);
 }
 
-int gm_json_number(const cJSON *item, const char *ptr, const char *what, gm_problem *p,
-                   double *out)
+int gm_json_number(const cJSON *item, const char *ptr, const char *what, gm_problem *p, double *out)
 {
     if (!cJSON_IsNumber(item)) {
-        gm_problem_add(p, GM_PROBLEM_SHAPE, ptr, "must be %s, got %s", what, gm_json_type_name(item));
+        gm_problem_add(p, GM_PROBLEM_SHAPE, ptr, "must be %s, got %s", what,
+                       gm_json_type_name(item));
         return 0;
     }
     if (!isfinite(item->valuedouble)) {
@@ -421,8 +420,9 @@ static long gm_pair_member(const cJSON *item, const char *ptr, const gm_input *i
     }
     size_t len = strlen(item->valuestring);
     size_t shown = gm_utf8_prefix(item->valuestring, len, GM_QUOTE_MAX);
-    gm_problem_add(p, GM_PROBLEM_VALUE, ptr, "names no species: \"%.*s\"%s is not a name in /species",
-                   (int)shown, item->valuestring, shown < len ? "..." : "");
+    gm_problem_add(p, GM_PROBLEM_VALUE, ptr,
+                   "names no species: \"%.*s\"%s is not a name in /species", (int)shown,
+                   item->valuestring, shown < len ? "..." : "");
     return -1;
 }
 
@@ -462,8 +462,9 @@ static void gm_parse_pairs(const cJSON *arr, gm_input *in, int defaults_ok, gm_p
         snprintf(at, sizeof at, "/restitution/pairs/%zu", j);
         j++;
         if (!cJSON_IsObject(el)) {
-            gm_problem_add(p, GM_PROBLEM_SHAPE, at, "must be an object {\"species\": [a, b], "
-                                                    "\"normal\", \"tangential\"}, got %s",
+            gm_problem_add(p, GM_PROBLEM_SHAPE, at,
+                           "must be an object {\"species\": [a, b], "
+                           "\"normal\", \"tangential\"}, got %s",
                            gm_json_type_name(el));
             continue;
         }
@@ -602,7 +603,7 @@ static void gm_parse_grid(const cJSON *obj, gm_input *in, gm_problem *p)
     if (f[GRID_POINTS] == NULL) {
         gm_missing(p, "/times/points", "an integer from 1 to 100000 (the number of times)");
     } else if (gm_json_number(f[GRID_POINTS], "/times/points", "an integer from 1 to 100000", p,
-                         &points)) {
+                              &points)) {
         if (points != floor(points) || points < 1 || points > GM_MAX_TIMES)
             gm_problem_add(p, GM_PROBLEM_VALUE, "/times/points",
                            "must be an integer from 1 to %d, got %s", GM_MAX_TIMES,
@@ -684,8 +685,8 @@ static void gm_parse_times(const cJSON *item, gm_input *in, gm_problem *p)
         char ptr[GM_PTR_SIZE];
         double t;
         snprintf(ptr, sizeof ptr, "/times/%zu", j);
-        if (gm_json_number(el, ptr, "a number >= 0 (a time)", p, &t) && gm_check_nonnegative(t, ptr, p)
-            && store)
+        if (gm_json_number(el, ptr, "a number >= 0 (a time)", p, &t) &&
+            gm_check_nonnegative(t, ptr, p) && store)
             in->times[j] = t;
         j++;
     }
@@ -770,11 +771,16 @@ static void gm_core_error(const gm_error *err, gm_problem *p)
 static unsigned gm_wants(gm_endpoint endpoint, int has_times)
 {
     switch (endpoint) {
-    case GM_ENDPOINT_TEMPERATURES: return has_times ? GM_WANT_TEMPERATURE_SERIES : 0;
-    case GM_ENDPOINT_DIFFUSION: return has_times ? GM_WANT_DIFFUSION_SERIES : 0;
-    case GM_ENDPOINT_MSD: return GM_WANT_MSD;
-    case GM_ENDPOINT_SIMULATE: return GM_WANT_MSD; /* the theory beside the simulation */
-    default: return 0; /* a sweep parses each point as one of the three */
+    case GM_ENDPOINT_TEMPERATURES:
+        return has_times ? GM_WANT_TEMPERATURE_SERIES : 0;
+    case GM_ENDPOINT_DIFFUSION:
+        return has_times ? GM_WANT_DIFFUSION_SERIES : 0;
+    case GM_ENDPOINT_MSD:
+        return GM_WANT_MSD;
+    case GM_ENDPOINT_SIMULATE:
+        return GM_WANT_MSD; /* the theory beside the simulation */
+    default:
+        return 0; /* a sweep parses each point as one of the three */
     }
 }
 
@@ -782,11 +788,16 @@ static unsigned gm_wants(gm_endpoint endpoint, int has_times)
 static size_t gm_values_per_time(gm_endpoint endpoint, const gm_mixture *mix)
 {
     switch (endpoint) {
-    case GM_ENDPOINT_TEMPERATURES: return 1 + mix->n + mix->n_rotating;
-    case GM_ENDPOINT_DIFFUSION: return 1 + 2 * mix->n;
-    case GM_ENDPOINT_MSD: return 2 + mix->n;
-    case GM_ENDPOINT_SIMULATE: return 2 + 9 * mix->n; /* + 8 simulated series each */
-    default: return 1;
+    case GM_ENDPOINT_TEMPERATURES:
+        return 1 + mix->n + mix->n_rotating;
+    case GM_ENDPOINT_DIFFUSION:
+        return 1 + 2 * mix->n;
+    case GM_ENDPOINT_MSD:
+        return 2 + mix->n;
+    case GM_ENDPOINT_SIMULATE:
+        return 2 + 9 * mix->n; /* + 8 simulated series each */
+    default:
+        return 1;
     }
 }
 
@@ -811,8 +822,7 @@ static void gm_build(gm_request *req, gm_input *in, const gm_api_options *opts, 
         const gm_species_in *sp = &in->species[k];
         gm_species_name(in, k, req->names + k * (GM_API_NAME_MAX + 1), GM_API_NAME_MAX + 1);
         if (gm_mixture_set_species(s->mix, k, sp->mass, sp->diameter, sp->density, sp->inertia,
-                                   &err)
-            != GM_OK) {
+                                   &err) != GM_OK) {
             if (err.species < 0)
                 err.species = (int)k;
             gm_core_error(&err, p);
@@ -824,8 +834,8 @@ static void gm_build(gm_request *req, gm_input *in, const gm_api_options *opts, 
     }
     for (size_t e = 0; e < in->n_pairs; e++) {
         const gm_pair_in *pr = &in->pairs[e];
-        if (gm_mixture_set_pair_restitution(s->mix, pr->k, pr->i, pr->eps, pr->beta, &err)
-            != GM_OK) {
+        if (gm_mixture_set_pair_restitution(s->mix, pr->k, pr->i, pr->eps, pr->beta, &err) !=
+            GM_OK) {
             char ptr[GM_PTR_SIZE];
             snprintf(ptr, sizeof ptr, "/restitution/pairs/%zu", pr->index);
             gm_problem_add(p, GM_PROBLEM_VALUE, ptr, "%s", err.message);
@@ -920,8 +930,8 @@ cJSON *gm_request_read_json(const char *body, size_t length, gm_problem *p)
     cJSON *root = cJSON_ParseWithLengthOpts(body, length, &end, 0);
     size_t at = end != NULL && end >= body ? (size_t)(end - body) : 0;
     if (root != NULL) {
-        while (at < length
-               && (body[at] == ' ' || body[at] == '\t' || body[at] == '\n' || body[at] == '\r'))
+        while (at < length &&
+               (body[at] == ' ' || body[at] == '\t' || body[at] == '\n' || body[at] == '\r'))
             at++;
         if (at == length)
             return root;
@@ -993,8 +1003,7 @@ int gm_request_from_json(gm_request *req, gm_endpoint endpoint, const cJSON *roo
                        GM_MODEL_PAPER, prob);
     gm_check_start(&in, req, &dropped, prob);
     req->has_times = in.times_item != NULL;
-    if (in.times_item == NULL
-        && (endpoint == GM_ENDPOINT_MSD || endpoint == GM_ENDPOINT_SIMULATE))
+    if (in.times_item == NULL && (endpoint == GM_ENDPOINT_MSD || endpoint == GM_ENDPOINT_SIMULATE))
         gm_missing(prob, "/times",
                    endpoint == GM_ENDPOINT_MSD
                        ? "/v1/msd needs a time grid: an array of times >= 0 or an object "

@@ -65,8 +65,8 @@ const char *gm_json_type_name(const struct cJSON *v);
 /* Reads a number item: a wrong type is a shape error (what describes the
  * expected value), a non-finite one (1e999) a value error, both added to p
  * at ptr.  Returns 1 and sets *out when item holds a finite number. */
-int gm_json_number(const struct cJSON *item, const char *ptr, const char *what,
-                   gm_problem *p, double *out);
+int gm_json_number(const struct cJSON *item, const char *ptr, const char *what, gm_problem *p,
+                   double *out);
 
 /* Frees what the request owns and empties it; an empty request is a no-op. */
 void gm_request_free(gm_request *req);

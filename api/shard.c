@@ -45,10 +45,10 @@ void gm_shard_put_trailer(gm_buf *b, const gm_sweep_meta *m, size_t head_bytes, 
     gm_buf_puts(b, m->continuation ? "true" : "false");
     gm_json_put_key(b, "budget", 0);
     gm_json_put_double(b, m->budget);
-    const char *keys[] = {"done", "succeeded", "failed", "out_of_budget", "too_large_points",
+    const char *keys[] = {"done",       "succeeded", "failed", "out_of_budget", "too_large_points",
                           "head_bytes", "body_bytes"};
-    size_t vals[] = {st->done,           st->succeeded, st->failed,    st->out_of_budget,
-                     m->too_large_points, head_bytes,    body_bytes};
+    size_t vals[] = {st->done,   st->succeeded, st->failed, st->out_of_budget, m->too_large_points,
+                     head_bytes, body_bytes};
     for (size_t i = 0; i < sizeof vals / sizeof vals[0]; i++) {
         gm_json_put_key(b, keys[i], 0);
         gm_json_put_long(b, (long)vals[i]);
@@ -168,8 +168,8 @@ int gm_shard_merge(const char *const *data, const size_t *len, size_t n, gm_buf 
     for (size_t i = 0; i < n; i++) {
         gm_shard *s = &sh[i];
         if (s->n != n) {
-            snprintf(why, why_size, "file %zu is shard %zu of %zu, but %zu files were given",
-                     i + 1, s->k, s->n, n);
+            snprintf(why, why_size, "file %zu is shard %zu of %zu, but %zu files were given", i + 1,
+                     s->k, s->n, n);
             goto done;
         }
         if (by_k[s->k - 1] != NULL) {
@@ -177,18 +177,16 @@ int gm_shard_merge(const char *const *data, const size_t *len, size_t n, gm_buf 
             goto done;
         }
         by_k[s->k - 1] = s;
-        int same = i == 0 || (s->points == sh[0].points && gm_same_string(s->h, sh[0].h, "format") &&
-                              gm_same_string(s->h, sh[0].h, "version") &&
-                              gm_same_string(s->t, sh[0].t, "endpoint") &&
-                              s->opening_len == sh[0].opening_len &&
-                              memcmp(s->opening, sh[0].opening, s->opening_len) == 0 &&
-                              cJSON_Compare(cJSON_GetObjectItemCaseSensitive(s->t, "budget"),
-                                            cJSON_GetObjectItemCaseSensitive(sh[0].t, "budget"),
-                                            1) &&
-                              cJSON_Compare(cJSON_GetObjectItemCaseSensitive(s->t, "continuation"),
-                                            cJSON_GetObjectItemCaseSensitive(sh[0].t,
-                                                                             "continuation"),
-                                            1));
+        int same =
+            i == 0 ||
+            (s->points == sh[0].points && gm_same_string(s->h, sh[0].h, "format") &&
+             gm_same_string(s->h, sh[0].h, "version") &&
+             gm_same_string(s->t, sh[0].t, "endpoint") && s->opening_len == sh[0].opening_len &&
+             memcmp(s->opening, sh[0].opening, s->opening_len) == 0 &&
+             cJSON_Compare(cJSON_GetObjectItemCaseSensitive(s->t, "budget"),
+                           cJSON_GetObjectItemCaseSensitive(sh[0].t, "budget"), 1) &&
+             cJSON_Compare(cJSON_GetObjectItemCaseSensitive(s->t, "continuation"),
+                           cJSON_GetObjectItemCaseSensitive(sh[0].t, "continuation"), 1));
         if (!same) {
             snprintf(why, why_size,
                      "file %zu is not a shard of the same sweep as file 1 (another grid, "
@@ -221,9 +219,8 @@ int gm_shard_merge(const char *const *data, const size_t *len, size_t n, gm_buf 
     m.format = strcmp(format, "csv") == 0      ? GM_FORMAT_CSV
                : strcmp(format, "ndjson") == 0 ? GM_FORMAT_NDJSON
                                                : GM_FORMAT_JSON;
-    int e = gm_endpoint_from_name(gm_member_string(sh[0].t, "endpoint") != NULL
-                                      ? gm_member_string(sh[0].t, "endpoint")
-                                      : "");
+    int e = gm_endpoint_from_name(
+        gm_member_string(sh[0].t, "endpoint") != NULL ? gm_member_string(sh[0].t, "endpoint") : "");
     if (e < 0) {
         snprintf(why, why_size, "file 1 names no endpoint the sweep knows");
         goto done;

@@ -21,7 +21,6 @@
 #include "request.h"
 #include "pipeline.h"
 
-
 static const char *const gm_sim_fields[] = {"particles", "replicas", "seed"};
 #define GM_N_SIM_FIELDS (sizeof gm_sim_fields / sizeof gm_sim_fields[0])
 
@@ -333,8 +332,7 @@ fail:
 }
 
 int gm_simulate_solve(cJSON *root, const gm_api_options *opts, const gm_api_hint *hint,
-                      gm_request *req, gm_simulate_options *so, gm_dsmc_result *res,
-                      gm_problem *p)
+                      gm_request *req, gm_simulate_options *so, gm_dsmc_result *res, gm_problem *p)
 {
     memset(res, 0, sizeof *res);
     if (gm_simulate_prepare(root, opts, hint, req, so, p) != 0)

@@ -58,8 +58,8 @@ struct gm_sweep {
     int continuation;
     gm_axis axes[GM_SWEEP_MAX_AXES];
     size_t n_axes;
-    double budget;   /* seconds */
-    double deadline; /* gm_clock_seconds() value */
+    double budget;           /* seconds */
+    double deadline;         /* gm_clock_seconds() value */
     double simulate_seconds; /* opts->simulate_seconds (the CLI: no limit) */
     size_t simulate_threads;
     unsigned long long *collisions; /* the caller's collision counter (metrics), or NULL */
@@ -222,7 +222,6 @@ static void gm_csv_column(gm_buf *b, const char *prefix, const char *name)
 }
 
 /* ---- parsing ------------------------------------------------------------ */
-
 
 /* Sorts obj's members into slots by name; unknown members are 400s. */
 static void gm_sweep_collect(const cJSON *obj, const char *path, const char *const *names, size_t n,
@@ -685,9 +684,9 @@ static void gm_base_name(const gm_sweep *sw, size_t k, char *out, size_t size)
 
 /* The simulation's columns of a simulate sweep, per species after the
  * theory's msd: the series of the "simulation" member of the response. */
-static const char *const gm_sim_columns[] = {"sim_T_tr", "sim_T_tr_err", "sim_T_rot",
-                                             "sim_T_rot_err", "sim_msd", "sim_msd_err",
-                                             "sim_vacf", "sim_vacf_err"};
+static const char *const gm_sim_columns[] = {"sim_T_tr",      "sim_T_tr_err", "sim_T_rot",
+                                             "sim_T_rot_err", "sim_msd",      "sim_msd_err",
+                                             "sim_vacf",      "sim_vacf_err"};
 
 static void gm_csv_header(gm_sweep *sw, gm_buf *b)
 {
@@ -732,7 +731,8 @@ static void gm_csv_header(gm_sweep *sw, gm_buf *b)
             }
         }
     }
-    if (sw->has_times && (sw->endpoint == GM_ENDPOINT_MSD || sw->endpoint == GM_ENDPOINT_SIMULATE)) {
+    if (sw->has_times &&
+        (sw->endpoint == GM_ENDPOINT_MSD || sw->endpoint == GM_ENDPOINT_SIMULATE)) {
         gm_buf_puts(b, ",msd_total");
         mid += 1;
     }
@@ -1088,8 +1088,8 @@ int gm_sweep_run(gm_sweep *sw, gm_sweep_emit emit, void *ctx)
     size_t end = sharded ? sw->end : sw->stats.points, head_bytes = 0;
 
     if (sharded) {
-        gm_shard_put_header(&piece, sw->shard_k, sw->shard_n, sw->first, sw->end,
-                            sw->stats.points, sw->format);
+        gm_shard_put_header(&piece, sw->shard_k, sw->shard_n, sw->first, sw->end, sw->stats.points,
+                            sw->format);
         stop = gm_sweep_send(sw, &piece, emit, ctx);
     }
     size_t sent0 = sw->sent;

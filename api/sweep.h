@@ -68,13 +68,11 @@ struct cJSON;
  * request take about a second. */
 #define GM_SWEEP_MAX_POINTS 10000
 
-
 typedef struct gm_sweep gm_sweep;
 
 /* Receives the output, piece by piece, in order.  Returns 0 to go on, or
  * nonzero to stop the sweep (its reader has gone away). */
 typedef int (*gm_sweep_emit)(void *ctx, const char *data, size_t length);
-
 
 /* Parses and checks a sweep request body (the strict JSON rules of any
  * request; the axes are resolved in the base).  Returns the sweep, ready
@@ -94,7 +92,6 @@ int gm_sweep_run(gm_sweep *sw, gm_sweep_emit emit, void *ctx);
 
 /* Counters of the sweep so far. */
 void gm_sweep_get_stats(const gm_sweep *sw, gm_sweep_stats *stats);
-
 
 /* Makes sw compute shard k of n (1 <= k <= n) when it runs: the points
  * [P (k-1)/n, P k/n) of the P in row-major order (a shard may be empty).

@@ -47,4 +47,3 @@ void gm_sweep_put_meta(gm_buf *b, const gm_sweep_meta *m)
     }
     gm_buf_puts(b, "]}");
 }
-

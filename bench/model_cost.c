@@ -88,8 +88,8 @@ int main(int argc, char **argv)
         qsort(t_answer, REPS, sizeof(double), cmp);
         qsort(t_est, REPS, sizeof(double), cmp);
         double a = t_answer[REPS / 2], e = t_est[REPS / 2];
-        printf("%s\t%zu\t%zu\t%.2f\t%.2f\t%.2f\n", path, s->mix->n, gm_calibration_rows(),
-               1e6 * a, 1e6 * e, e / a);
+        printf("%s\t%zu\t%zu\t%.2f\t%.2f\t%.2f\n", path, s->mix->n, gm_calibration_rows(), 1e6 * a,
+               1e6 * e, e / a);
         gm_request_free(&req);
         gm_problem_free(&prob);
         free(body);

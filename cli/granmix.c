@@ -86,7 +86,8 @@ static void gm_usage(FILE *out)
           "        \"times\": {\"from\": 0.01, \"to\": 1e4, \"points\": 7}}' | granmix msd\n"
           "\n"
           "Materials and models: \"restitution\" may list per-pair values,\n"
-          "  \"pairs\": [{\"species\": [\"glass\", \"steel\"], \"normal\": 0.8, \"tangential\": 0.3}]\n"
+          "  \"pairs\": [{\"species\": [\"glass\", \"steel\"], \"normal\": 0.8, \"tangential\": "
+          "0.3}]\n"
           "(names or indices from 0; unlisted pairs take \"normal\" and \"tangential\");\n"
           "\"model\": \"extended\" adds the precession of the velocity about the spin\n"
           "(docs/theory.md).  Every answer's meta.model gives the expected deviation\n"
@@ -164,8 +165,8 @@ static int gm_emit_stdout(void *ctx, const char *data, size_t length)
 
 /* Runs a sweep, printing its output as it is computed: exactly the body
  * that POST /v1/sweep sends.  Returns the exit status. */
-static int gm_run_sweep(const char *body, size_t length, const gm_api_options *opts,
-                        size_t shard_k, size_t shard_n)
+static int gm_run_sweep(const char *body, size_t length, const gm_api_options *opts, size_t shard_k,
+                        size_t shard_n)
 {
     gm_api_reply reply;
     gm_sweep *sw = gm_sweep_open(body, length, opts, &reply);

@@ -696,9 +696,10 @@ static int solve_by_homotopy(gm_hcs_workspace *w, path_fn path, double deadline,
 {
     const gm_mixture *target = w->mix;
     size_t m = w->m;
-    double *x_cur = calloc(3 * m + 1, sizeof *x_cur), *x_old = x_cur + m, *x_try = x_old + m;
+    double *x_cur = calloc(3 * m + 1, sizeof *x_cur);
     if (x_cur == NULL)
         return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the HCS continuation");
+    double *x_old = x_cur + m, *x_try = x_old + m; /* no arithmetic on NULL */
     int status = GM_ENOCONV;
     double s = 0, s_old = -1, ds = 0.125;
     gm_mixture *stage = path(target, 0.0);

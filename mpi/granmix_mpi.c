@@ -330,7 +330,7 @@ int main(int argc, char **argv)
             status = GM_EXIT_PROBLEM;
         } else {
             fwrite(reply.body, 1, reply.length, stdout);
-            status = fflush(stdout) != 0 ? GM_EXIT_USAGE
+            status = fflush(stdout) != 0   ? GM_EXIT_USAGE
                      : reply.status == 200 ? GM_EXIT_OK
                                            : GM_EXIT_PROBLEM;
         }

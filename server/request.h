@@ -28,9 +28,9 @@ typedef enum {
 } gm_rq_phase;
 
 typedef struct gm_request {
-    struct gm_server *srv; /* opaque here: the responder needs only the two below */
-    int cors_enabled;              /* send Vary: Origin and the CORS headers */
-    const atomic_int *stopping;    /* the server is shutting down: close after */
+    struct gm_server *srv;      /* opaque here: the responder needs only the two below */
+    int cors_enabled;           /* send Vary: Origin and the CORS headers */
+    const atomic_int *stopping; /* the server is shutting down: close after */
     struct MHD_Connection *conn;
     const struct gm_route *route;
     struct gm_conn *connrec; /* the connection's accounting slot, or NULL */

@@ -54,7 +54,8 @@ int MHD_get_connection_values(struct MHD_Connection *connection, enum MHD_ValueK
     if (kind != MHD_HEADER_KIND)
         return 0;
     for (size_t i = 0; i < n_headers; i++) {
-        if (iterator != NULL && iterator(iterator_cls, kind, headers[i].key, headers[i].value) != MHD_YES)
+        if (iterator != NULL &&
+            iterator(iterator_cls, kind, headers[i].key, headers[i].value) != MHD_YES)
             return (int)i + 1;
     }
     return (int)n_headers;

@@ -67,11 +67,11 @@ static inline double one_component_theta(double eps, double beta, double q)
 {
     /* quadruple precision: the bracket of K cancels for q -> 0 (long
      * double left 1.4e-14 at q = 1e-6) */
-    __float128 a = 0.5Q * (1 + (__float128)eps), qq = q;
+    __float128 a = (__float128)0.5 * (1 + (__float128)eps), qq = q;
     __float128 b = qq * (1 + (__float128)beta) / (2 * (1 + qq));
     __float128 K = qq * (a - a * a + b - b * b - b / qq + b * b / (qq * qq)) / (b * b);
     __float128 r = sqrtq(K * K + 4);
-    return (double)(K >= 0 ? 0.5Q * (K + r) : 2.0Q / (r - K));
+    return (double)(K >= 0 ? (__float128)0.5 * (K + r) : (__float128)2 / (r - K));
 }
 
 #endif

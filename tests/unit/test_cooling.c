@@ -278,8 +278,8 @@ static void test_pair_restitution_uniform(void **state)
             double qa = gm_cooling_rate_rot_pair(a, k, i, T, Tr);
             double qb = gm_cooling_rate_rot_pair(b, k, i, T, Tr);
             if (involved ? ta == tb || qa == qb : ta != tb || qa != qb)
-                fail_msg("pair (%zu,%zu): tr %.17g then %.17g, rot %.17g then %.17g", k, i, ta,
-                         tb, qa, qb);
+                fail_msg("pair (%zu,%zu): tr %.17g then %.17g, rot %.17g then %.17g", k, i, ta, tb,
+                         qa, qb);
         }
     gm_mixture_free(a);
     gm_mixture_free(b);

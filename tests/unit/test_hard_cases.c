@@ -285,11 +285,14 @@ static void test_parameter_scan(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_extreme_mass_ratios),   cmocka_unit_test(test_density_span),
-        cmocka_unit_test(test_restitution_extremes),  cmocka_unit_test(test_packing_limits),
+        cmocka_unit_test(test_extreme_mass_ratios),
+        cmocka_unit_test(test_density_span),
+        cmocka_unit_test(test_restitution_extremes),
+        cmocka_unit_test(test_packing_limits),
         cmocka_unit_test(test_hundred_species_scene),
         cmocka_unit_test(test_no_cooling_without_rotation),
-        cmocka_unit_test(test_conserving_given_start_long_span), cmocka_unit_test(test_parameter_scan),
+        cmocka_unit_test(test_conserving_given_start_long_span),
+        cmocka_unit_test(test_parameter_scan),
     };
     return cmocka_run_group_tests_name("hard cases", tests, NULL, NULL);
 }

@@ -58,7 +58,7 @@ static cJSON *ok_reply(gm_endpoint ep, const char *body, gm_api_reply *r)
         fail_msg("invalid JSON at %zu (%s): %s", err.offset, err.message, r->body);
     /* the body ends with exactly one newline after the document */
     assert_true(r->length > 1 && r->body[r->length - 1] == '\n' && r->body[r->length - 2] == '}');
-    assert_null(strstr(r->body, "\": "));                        /* compact */
+    assert_null(strstr(r->body, "\": ")); /* compact */
     assert_null(strstr(r->body, ", \""));
     cJSON *doc = cJSON_ParseWithLength(r->body, r->length);
     assert_non_null(doc);
@@ -183,8 +183,9 @@ static void test_problem_documents(void **state)
     gm_api_problem_reply(&r, 404, "not-found", "Not found", "no route \"/x\"");
     assert_int_equal(r.status, 404);
     assert_string_equal(r.content_type, "application/problem+json");
-    assert_string_equal(r.body, "{\"type\":\"/problems/not-found\",\"title\":\"Not found\","
-                                "\"status\":404,\"detail\":\"no route \\\"/x\\\"\",\"errors\":[]}\n");
+    assert_string_equal(r.body,
+                        "{\"type\":\"/problems/not-found\",\"title\":\"Not found\","
+                        "\"status\":404,\"detail\":\"no route \\\"/x\\\"\",\"errors\":[]}\n");
     assert_int_equal(r.length, strlen(r.body));
     gm_api_reply_free(&r);
     assert_null(r.body);

@@ -131,10 +131,7 @@ static int has_warning(const gm_request *req, const char *prefix)
 
 /* ---- the strict checker ----------------------------------------------- */
 
-static int check(const char *s)
-{
-    return gm_json_check(s, strlen(s), NULL);
-}
+static int check(const char *s) { return gm_json_check(s, strlen(s), NULL); }
 
 static void test_strict_accepts(void **state)
 {
@@ -705,8 +702,8 @@ static void test_times_array(void **state)
     gm_request req;
     parse_ok(&req, GM_ENDPOINT_TEMPERATURES, "{" BASE ",'times':[10,0,0.5]}", NULL);
     assert_int_equal(req.scene->n_times, 3);
-    assert_true(req.scene->times[0] == 10 && req.scene->times[1] == 0
-                && req.scene->times[2] == 0.5);
+    assert_true(req.scene->times[0] == 10 && req.scene->times[1] == 0 &&
+                req.scene->times[2] == 0.5);
     assert_int_equal(req.scene->want, GM_WANT_TEMPERATURE_SERIES);
     gm_request_free(&req);
     parse_ok(&req, GM_ENDPOINT_DIFFUSION, "{" BASE ",'times':[]}", NULL);
@@ -879,8 +876,8 @@ static void test_options(void **state)
     gm_request_free(&req);
     parse_ok(&req, GM_ENDPOINT_MSD, "{" BASE ",'times':[1,2]}", NULL);
     assert_int_equal(req.format, GM_FORMAT_JSON);
-    assert_true(req.scene->deadline >= before + GM_DEFAULT_DEADLINE_SECONDS
-                && req.scene->deadline < before + GM_DEFAULT_DEADLINE_SECONDS + 1);
+    assert_true(req.scene->deadline >= before + GM_DEFAULT_DEADLINE_SECONDS &&
+                req.scene->deadline < before + GM_DEFAULT_DEADLINE_SECONDS + 1);
     gm_request_free(&req);
 }
 

@@ -87,18 +87,29 @@ static void test_hosts(void **state)
     memset(&h, 0, sizeof h);
     const char *why = NULL;
     /* Loopback, with and without a port; no Host at all (HTTP/1.0). */
-    const char *yes[] = {NULL,          "localhost",        "LOCALHOST:8080", "localhost.",
-                         "127.0.0.1",   "127.0.0.1:80",     "127.9.8.7:65535", "[::1]",
-                         "[::1]:8080",  "app.localhost:1",  "[::ffff:127.0.0.1]:9"};
+    const char *yes[] = {NULL,         "localhost",       "LOCALHOST:8080",      "localhost.",
+                         "127.0.0.1",  "127.0.0.1:80",    "127.9.8.7:65535",     "[::1]",
+                         "[::1]:8080", "app.localhost:1", "[::ffff:127.0.0.1]:9"};
     for (size_t i = 0; i < sizeof yes / sizeof yes[0]; i++)
         assert_true(gm_hosts_allowed(&h, yes[i]));
     /* Anything else, and malformed values. */
-    const char *no[] = {"evil.example",      "evil.example:8080", "localhost.evil.example",
-                        "128.0.0.1",         "10.0.0.1",          "[::2]",
-                        "",                  ":8080",             "localhost:",
-                        "localhost:65536",   "localhost:8o80",    "[::1",
-                        "[::1]x",            "local host",        "localhost\r\nX: y",
-                        "127.0.0.1.evil.example", "0x7f000001"};
+    const char *no[] = {"evil.example",
+                        "evil.example:8080",
+                        "localhost.evil.example",
+                        "128.0.0.1",
+                        "10.0.0.1",
+                        "[::2]",
+                        "",
+                        ":8080",
+                        "localhost:",
+                        "localhost:65536",
+                        "localhost:8o80",
+                        "[::1",
+                        "[::1]x",
+                        "local host",
+                        "localhost\r\nX: y",
+                        "127.0.0.1.evil.example",
+                        "0x7f000001"};
     for (size_t i = 0; i < sizeof no / sizeof no[0]; i++) {
         if (gm_hosts_allowed(&h, no[i]))
             fail_msg("allowed: %s", no[i]);
