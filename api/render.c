@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "core/calibration.h"
+#include "csv.h"
 #include "json_write.h"
 #include "numwriter.h"
 
@@ -339,35 +340,10 @@ int gm_render_json(const gm_request *req, gm_buf *b)
 
 /* ---- CSV -------------------------------------------------------------- */
 
-/* Writes one header cell "<prefix>[<name>]", quoted per RFC 4180 when the
- * name holds a comma, a double quote or a line break. */
-static void gm_csv_header_cell(gm_buf *b, const char *prefix, const char *name)
+/* A series' value at index, NAN (an empty cell) for an absent series. */
+static double series_at(const double *series, size_t index)
 {
-    int quote = strpbrk(name, ",\"\r\n") != NULL;
-    gm_buf_putc(b, ',');
-    if (quote)
-        gm_buf_putc(b, '"');
-    gm_buf_puts(b, prefix);
-    gm_buf_putc(b, '[');
-    for (const char *c = name; *c; c++) {
-        if (*c == '"')
-            gm_buf_putc(b, '"');
-        gm_buf_putc(b, *c);
-    }
-    gm_buf_putc(b, ']');
-    if (quote)
-        gm_buf_putc(b, '"');
-}
-
-/* Writes ",x", with an empty cell for an absent (non-finite) value. */
-static void gm_csv_cell(gm_buf *b, const double *series, size_t index)
-{
-    char tmp[GM_DOUBLE_BUF_SIZE + 1];
-    tmp[0] = ',';
-    size_t n = 1;
-    if (series != NULL && isfinite(series[index]))
-        n += gm_write_double(tmp + 1, series[index]);
-    gm_buf_append(b, tmp, n);
+    return series != NULL ? series[index] : NAN;
 }
 
 int gm_render_csv(const gm_request *req, gm_buf *b)
@@ -379,14 +355,14 @@ int gm_render_csv(const gm_request *req, gm_buf *b)
     for (size_t k = 0; k < n; k++) {
         const char *name = gm_request_name(req, k);
         if (s->want & GM_WANT_TEMPERATURE_SERIES) {
-            gm_csv_header_cell(b, "T_tr", name);
+            gm_csv_column(b, "T_tr", name);
             if (rot[k])
-                gm_csv_header_cell(b, "T_rot", name);
+                gm_csv_column(b, "T_rot", name);
         } else if (s->want & GM_WANT_DIFFUSION_SERIES) {
-            gm_csv_header_cell(b, "tau_v", name);
-            gm_csv_header_cell(b, "D", name);
+            gm_csv_column(b, "tau_v", name);
+            gm_csv_column(b, "D", name);
         } else if (s->want & GM_WANT_MSD) {
-            gm_csv_header_cell(b, "msd", name);
+            gm_csv_column(b, "msd", name);
         }
     }
     if (s->want & GM_WANT_MSD)
@@ -399,18 +375,18 @@ int gm_render_csv(const gm_request *req, gm_buf *b)
         for (size_t k = 0; k < n; k++) {
             size_t at = k * nt + j;
             if (s->want & GM_WANT_TEMPERATURE_SERIES) {
-                gm_csv_cell(b, s->T_tr_series, at);
+                gm_csv_number(b, series_at(s->T_tr_series, at));
                 if (rot[k])
-                    gm_csv_cell(b, s->T_rot_series, at);
+                    gm_csv_number(b, series_at(s->T_rot_series, at));
             } else if (s->want & GM_WANT_DIFFUSION_SERIES) {
-                gm_csv_cell(b, s->tau_v_series, at);
-                gm_csv_cell(b, s->D_series, at);
+                gm_csv_number(b, series_at(s->tau_v_series, at));
+                gm_csv_number(b, series_at(s->D_series, at));
             } else if (s->want & GM_WANT_MSD) {
-                gm_csv_cell(b, s->msd, at);
+                gm_csv_number(b, series_at(s->msd, at));
             }
         }
         if (s->want & GM_WANT_MSD)
-            gm_csv_cell(b, s->msd_total, j);
+            gm_csv_number(b, series_at(s->msd_total, j));
         if (b->status != GM_BUF_OK)
             return b->status;
     }

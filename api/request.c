@@ -14,12 +14,12 @@
 #include "loggrid.h"
 #include "json_write.h"
 #include "numwriter.h"
+#include "members.h"
 #include "response_limits.h"
 
 /* Longest pointer built from fixed field names ("/species/255/inertia"). */
 #define GM_PTR_SIZE 96
 /* Bytes of a user's string quoted back in a message. */
-#define GM_QUOTE_MAX 48
 
 /* One species as read from the request, before the mixture is built. */
 typedef struct gm_species_in {
@@ -117,46 +117,6 @@ static void gm_join(char *out, size_t size, const char *parent, const char *fiel
         out[size - 1] = '\0';
 }
 
-/* Lists names as "a, b, c" (quoted when quote) into out. */
-static void gm_list_names(char *out, size_t size, const char *const *names, size_t n, int quote)
-{
-    size_t used = 0;
-    out[0] = '\0';
-    for (size_t i = 0; i < n && used < size; i++) {
-        int w =
-            snprintf(out + used, size - used, quote ? "%s\"%s\"" : "%s%s", i ? ", " : "", names[i]);
-        if (w < 0)
-            break;
-        used += (size_t)w;
-    }
-}
-
-/* Sorts the members of object obj into slots[i] by names[i] and reports
- * every member whose key is not among names as an unknown field (400). */
-static void gm_collect(const cJSON *obj, const char *path, const char *const *names, size_t n,
-                       const cJSON **slots, gm_problem *p)
-{
-    for (size_t i = 0; i < n; i++)
-        slots[i] = NULL;
-    const cJSON *m;
-    cJSON_ArrayForEach (m, obj) {
-        size_t i = 0;
-        while (i < n && strcmp(m->string, names[i]) != 0)
-            i++;
-        if (i < n) {
-            slots[i] = m; /* keys are unique: the strict checker saw to it */
-            continue;
-        }
-        char allowed[256];
-        gm_list_names(allowed, sizeof allowed, names, n, 0);
-        size_t len = strlen(m->string);
-        size_t shown = gm_utf8_prefix(m->string, len, GM_QUOTE_MAX);
-        gm_problem_add_key(p, GM_PROBLEM_SHAPE, path, m->string,
-                           "unknown field \"%.*s\"%s; allowed: %s", (int)shown, m->string,
-                           shown < len ? "..." : "", allowed);
-    }
-}
-
 static void gm_missing(gm_problem *p, const char *ptr, const char *what)
 {
     gm_problem_add(p, GM_PROBLEM_SHAPE, ptr, "is required: %s", what);
@@ -216,7 +176,7 @@ static int gm_enum(const cJSON *item, const char *ptr, const char *const *names,
     if (item == NULL)
         return dflt;
     char allowed[128];
-    gm_list_names(allowed, sizeof allowed, names, n, 1);
+    gm_members_list(allowed, sizeof allowed, names, n, 1);
     if (!cJSON_IsString(item)) {
         gm_problem_add(p, GM_PROBLEM_SHAPE, ptr, "must be one of %s, got %s", allowed,
                        gm_json_type_name(item));
@@ -271,7 +231,7 @@ static void gm_parse_one_species(const cJSON *el, size_t k, gm_species_in *sp, g
         return;
     }
     const cJSON *f[GM_COUNT(gm_species_fields)];
-    gm_collect(el, sp_ptr, gm_species_fields, GM_COUNT(gm_species_fields), f, p);
+    gm_members_collect(el, sp_ptr, gm_species_fields, GM_COUNT(gm_species_fields), f, p);
 
     gm_species_in tmp;
     if (sp == NULL)
@@ -469,7 +429,7 @@ static void gm_parse_pairs(const cJSON *arr, gm_input *in, int defaults_ok, gm_p
             continue;
         }
         const cJSON *f[GM_COUNT(gm_pair_fields)];
-        gm_collect(el, at, gm_pair_fields, GM_COUNT(gm_pair_fields), f, p);
+        gm_members_collect(el, at, gm_pair_fields, GM_COUNT(gm_pair_fields), f, p);
         gm_pair_in pr = {0, 0, in->eps, in->beta, 0};
         int ok = 1;
         gm_join(ptr, sizeof ptr, at, "species");
@@ -549,7 +509,8 @@ static void gm_parse_restitution(const cJSON *obj, gm_input *in, gm_problem *p)
         return;
     }
     const cJSON *f[GM_COUNT(gm_restitution_fields)];
-    gm_collect(obj, "/restitution", gm_restitution_fields, GM_COUNT(gm_restitution_fields), f, p);
+    gm_members_collect(obj, "/restitution", gm_restitution_fields, GM_COUNT(gm_restitution_fields),
+                       f, p);
     int ok = 1;
     if (f[0] == NULL) {
         gm_missing(p, "/restitution/normal",
@@ -581,7 +542,7 @@ static void gm_parse_restitution(const cJSON *obj, gm_input *in, gm_problem *p)
 static void gm_parse_grid(const cJSON *obj, gm_input *in, gm_problem *p)
 {
     const cJSON *f[GM_COUNT(gm_grid_fields)];
-    gm_collect(obj, "/times", gm_grid_fields, GM_COUNT(gm_grid_fields), f, p);
+    gm_members_collect(obj, "/times", gm_grid_fields, GM_COUNT(gm_grid_fields), f, p);
     double from = 0, to = 0, points = 0;
     int from_ok = 0, to_ok = 0, points_ok = 0;
     char b1[GM_DOUBLE_BUF_SIZE], b2[GM_DOUBLE_BUF_SIZE];
@@ -982,7 +943,7 @@ int gm_request_from_json(gm_request *req, gm_endpoint endpoint, const cJSON *roo
     memset(&in, 0, sizeof in);
     size_t dropped = 0;
     const cJSON *f[GM_COUNT(gm_top_fields)];
-    gm_collect(root, "", gm_top_fields, GM_COUNT(gm_top_fields), f, prob);
+    gm_members_collect(root, "", gm_top_fields, GM_COUNT(gm_top_fields), f, prob);
     gm_parse_species(f[TOP_SPECIES], &in, prob);
     gm_parse_restitution(f[TOP_RESTITUTION], &in, prob);
     in.pair_correlation = gm_enum(f[TOP_PAIR], "/pair_correlation", gm_g2_names, 2, GM_G2_PY, prob);

@@ -19,6 +19,7 @@
 #include "numwriter.h"
 #include "render.h"
 #include "request.h"
+#include "members.h"
 #include "pipeline.h"
 
 static const char *const gm_sim_fields[] = {"particles", "replicas", "seed"};
@@ -77,23 +78,8 @@ int gm_simulate_parse_options(const cJSON *item, gm_simulate_options *out, gm_pr
                        "must be an object {\"particles\", \"replicas\", \"seed\"}");
         return 0;
     }
-    const cJSON *f[GM_N_SIM_FIELDS] = {NULL, NULL, NULL};
-    int ok = 1;
-    const cJSON *m;
-    cJSON_ArrayForEach (m, item) {
-        size_t i = 0;
-        while (i < GM_N_SIM_FIELDS && strcmp(m->string, gm_sim_fields[i]) != 0)
-            i++;
-        if (i < GM_N_SIM_FIELDS) {
-            f[i] = m;
-            continue;
-        }
-        size_t len = strlen(m->string), shown = gm_utf8_prefix(m->string, len, 48);
-        gm_problem_add_key(p, GM_PROBLEM_SHAPE, "/simulation", m->string,
-                           "unknown field \"%.*s\"%s; allowed: particles, replicas, seed",
-                           (int)shown, m->string, shown < len ? "..." : "");
-        ok = 0;
-    }
+    const cJSON *f[GM_N_SIM_FIELDS];
+    int ok = gm_members_collect(item, "/simulation", gm_sim_fields, GM_N_SIM_FIELDS, f, p) == 0;
     double particles = (double)out->particles, replicas = (double)out->replicas,
            seed = (double)out->seed;
     ok &= gm_sim_integer(f[0], "particles", GM_DSMC_MIN_PARTICLES, GM_DSMC_MAX_PARTICLES,

@@ -10,11 +10,13 @@
 #include <string.h>
 
 #include "buf.h"
+#include "csv.h"
 #include "core/dsmc.h"
 #include "core/limits.h"
 #include "core/scene.h"
 #include "json_write.h"
 #include "loggrid.h"
+#include "members.h"
 #include "numwriter.h"
 #include "problem.h"
 #include "render.h"
@@ -183,67 +185,7 @@ cJSON *gm_json_pointer_get(cJSON *root, const char *pointer, char *why, size_t w
     return cur;
 }
 
-/* ---- small writers ------------------------------------------------------ */
-
-/* Writes one CSV cell holding text, quoted per RFC 4180 when needed. */
-static void gm_csv_text(gm_buf *b, const char *s)
-{
-    if (strpbrk(s, ",\"\r\n") == NULL) {
-        gm_buf_puts(b, s);
-        return;
-    }
-    gm_buf_putc(b, '"');
-    for (const char *c = s; *c; c++) {
-        if (*c == '"')
-            gm_buf_putc(b, '"');
-        gm_buf_putc(b, *c);
-    }
-    gm_buf_putc(b, '"');
-}
-
-/* Writes ",x" (empty cell for a non-finite x). */
-static void gm_csv_number(gm_buf *b, double x)
-{
-    char tmp[GM_DOUBLE_BUF_SIZE + 1];
-    tmp[0] = ',';
-    size_t n = 1;
-    if (isfinite(x))
-        n += gm_write_double(tmp + 1, x);
-    gm_buf_append(b, tmp, n);
-}
-
-/* Writes ",<prefix>[<name>]" as one (quoted when needed) header cell. */
-static void gm_csv_column(gm_buf *b, const char *prefix, const char *name)
-{
-    char cell[GM_API_NAME_MAX + 40];
-    snprintf(cell, sizeof cell, "%s[%s]", prefix, name);
-    gm_buf_putc(b, ',');
-    gm_csv_text(b, cell);
-}
-
 /* ---- parsing ------------------------------------------------------------ */
-
-/* Sorts obj's members into slots by name; unknown members are 400s. */
-static void gm_sweep_collect(const cJSON *obj, const char *path, const char *const *names, size_t n,
-                             const cJSON **slots, const char *allowed, gm_problem *p)
-{
-    for (size_t i = 0; i < n; i++)
-        slots[i] = NULL;
-    const cJSON *m;
-    cJSON_ArrayForEach (m, obj) {
-        size_t i = 0;
-        while (i < n && strcmp(m->string, names[i]) != 0)
-            i++;
-        if (i < n) {
-            slots[i] = m;
-            continue;
-        }
-        size_t len = strlen(m->string), shown = gm_utf8_prefix(m->string, len, 48);
-        gm_problem_add_key(p, GM_PROBLEM_SHAPE, path, m->string,
-                           "unknown field \"%.*s\"%s; allowed: %s", (int)shown, m->string,
-                           shown < len ? "..." : "", allowed);
-    }
-}
 
 /* Reads "values": an array of 1..GM_SWEEP_MAX_POINTS finite numbers. */
 static void gm_axis_values(gm_axis *ax, const cJSON *arr, const char *at, gm_problem *p)
@@ -384,8 +326,7 @@ static void gm_parse_axis(gm_sweep *sw, const cJSON *obj, size_t i, gm_problem *
         return;
     }
     const cJSON *f[GM_COUNT(gm_axis_fields)];
-    gm_sweep_collect(obj, at, gm_axis_fields, GM_COUNT(gm_axis_fields), f,
-                     "path, values, from, to, points, spacing", p);
+    gm_members_collect(obj, at, gm_axis_fields, GM_COUNT(gm_axis_fields), f, p);
     gm_axis *ax = &sw->axes[i];
 
     snprintf(ptr, sizeof ptr, "%s/path", at);
@@ -549,8 +490,7 @@ gm_sweep *gm_sweep_open(const char *body, size_t length, const gm_api_options *o
         goto conclude;
     }
     const cJSON *f[GM_COUNT(gm_sweep_fields)];
-    gm_sweep_collect(sw->root, "", gm_sweep_fields, GM_COUNT(gm_sweep_fields), f,
-                     "endpoint, base, axes, continuation", &p);
+    gm_members_collect(sw->root, "", gm_sweep_fields, GM_COUNT(gm_sweep_fields), f, &p);
 
     const char *endpoints = "\"temperatures\", \"diffusion\", \"msd\" or \"simulate\"";
     if (f[SW_ENDPOINT] == NULL) {
