@@ -116,9 +116,4 @@ void gm_sweep_free(gm_sweep *sw);
 void gm_sweep_handle(const char *body, size_t length, const gm_api_options *opts,
                      gm_api_reply *reply);
 
-/* Resolves the RFC 6901 pointer in root.  Returns the value (borrowed), or
- * NULL with a phrase in why (what is wrong at which token). */
-struct cJSON *gm_json_pointer_get(struct cJSON *root, const char *pointer, char *why,
-                                  size_t why_size);
-
 #endif

@@ -11,7 +11,8 @@ The layers, from the bottom (docs/hacking.md):
     server/  HTTP: core/, api/, server/ and the embedded files (web/assets.h)
     web/     the embedded files' table: nothing of the project
 A module is a .c file with its .h (api/render.c and api/render.h are
-api/render); an include of another module is an edge, and the graph of
+api/render; a private header X_impl.h belongs to module X, and the files
+that include it are X's parts); an include of another module is an edge, and the graph of
 modules must have no cycle.  Prints each violation and exits 1 if any."""
 import os
 import re
@@ -28,6 +29,11 @@ ALLOWED = {
 INCLUDE = re.compile(r'^\s*#\s*include\s*"([^"]+)"', re.M)
 
 
+def module_of(stem):
+    """api/sweep_impl -> api/sweep: a private header is its module's."""
+    return stem[:-len('_impl')] if stem.endswith('_impl') else stem
+
+
 def modules(root):
     """{module: [(file, line number, included module)]} of every source."""
     graph = {}
@@ -39,7 +45,7 @@ def modules(root):
             if not name.endswith(('.c', '.h')):
                 continue
             path = os.path.join(layer, name)
-            mod = path[:-2]
+            mod = module_of(path[:-2])
             text = open(os.path.join(root, path), encoding='utf-8', errors='replace').read()
             edges = graph.setdefault(mod, [])
             for m in INCLUDE.finditer(text):
@@ -47,7 +53,7 @@ def modules(root):
                 if '/' not in inc:  # "x.h" beside the file
                     inc = layer + '/' + inc
                 line = text.count('\n', 0, m.start()) + 1
-                edges.append((path, line, os.path.splitext(inc)[0]))
+                edges.append((path, line, module_of(os.path.splitext(inc)[0])))
     return graph
 
 

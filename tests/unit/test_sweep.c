@@ -20,6 +20,7 @@
 
 #include "api/buf.h"
 #include "api/handle.h"
+#include "api/json_pointer.h"
 #include "api/sweep.h"
 
 #define TERNARY                                                                                    \
