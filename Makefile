@@ -203,8 +203,9 @@ figures: all
 # make bench: builds the harness bench/bench.c against the two libraries and
 # runs bench/run.sh (under 5 minutes), which times every path, runs the Python
 # peer (bench/peer/), and rewrites bench/RESULTS.md and bench/*.svg.
-# gnuplot draws the plots; the peer needs Debian's python3-numpy/-scipy.
-DEB_BENCH := gnuplot-nox python3-numpy python3-scipy
+# gnuplot draws the plots; the peer needs Debian's python3-numpy/-scipy, its
+# served form (bench/served.sh) python3-fastapi/-uvicorn, and wrk drives both.
+DEB_BENCH := gnuplot-nox python3-numpy python3-scipy python3-fastapi python3-uvicorn wrk
 .PHONY: bench
 $(BUILD)/bench/bench: bench/bench.c $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
 	@mkdir -p $(dir $@)

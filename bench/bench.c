@@ -29,6 +29,9 @@
 #include "api/buf.h"
 #include "api/handle.h"
 #include "api/numwriter.h"
+#include "api/pipeline.h"
+#include "api/render.h"
+#include "api/request.h"
 #include "core/evolve.h"
 #include "core/mixture.h"
 #include "core/msd.h"
@@ -632,6 +635,111 @@ static int mode_handle(int argc, char **argv)
     return 0;
 }
 
+/* ---- floors of the request path ------------------------------------------ */
+
+typedef struct floors_ctx {
+    gm_endpoint endpoint;
+    const char *body;
+    size_t length;
+    gm_request req; /* solved once, for the rendering floor */
+} floors_ctx;
+
+/* Parsing and validation: the bytes to a scene ready to solve. */
+static int parse_run(void *p)
+{
+    floors_ctx *c = p;
+    gm_request req;
+    gm_problem prob;
+    gm_problem_init(&prob);
+    int rc = gm_request_parse(&req, c->endpoint, c->body, c->length, NULL, &prob);
+    gm_problem_free(&prob);
+    if (rc == 0)
+        gm_request_free(&req);
+    return rc;
+}
+
+/* Parsing and the physics: the same, then gm_scene_solve. */
+static int parse_solve_run(void *p)
+{
+    floors_ctx *c = p;
+    gm_request req;
+    gm_problem prob;
+    gm_problem_init(&prob);
+    int rc = gm_request_parse(&req, c->endpoint, c->body, c->length, NULL, &prob);
+    if (rc == 0) {
+        gm_error err;
+        gm_error_clear(&err);
+        rc = gm_scene_solve(req.scene, &err) == GM_OK ? 0 : -1;
+        gm_request_free(&req);
+    }
+    gm_problem_free(&prob);
+    return rc;
+}
+
+/* Rendering the solved request into a fresh buffer, as a reply does. */
+static int render_run(void *p)
+{
+    floors_ctx *c = p;
+    gm_buf b;
+    gm_buf_init(&b, GM_API_MAX_RESPONSE);
+    gm_problem prob;
+    gm_problem_init(&prob);
+    int rc = gm_api_render(&c->req, &b, &prob);
+    gm_problem_free(&prob);
+    gm_buf_free(&b);
+    return rc;
+}
+
+/* bench floors ENDPOINT FILE: the request path of FILE in its parts, each
+ * timed alone in the same run (medians): parsing, the physics (parse and
+ * solve, less the parse), rendering, and the whole (gm_api_handle). */
+static int mode_floors(int argc, char **argv)
+{
+    if (argc < 4) {
+        fprintf(stderr, "usage: bench floors ENDPOINT FILE\n");
+        return 2;
+    }
+    size_t len;
+    char *body = read_file(argv[3], &len);
+    int ep = gm_endpoint_from_name(argv[2]);
+    if (body == NULL || ep < 0 || ep > GM_ENDPOINT_MSD) {
+        fprintf(stderr, "bench: cannot read %s or not a single-request endpoint %s\n", argv[3],
+                argv[2]);
+        return 1;
+    }
+    floors_ctx c = {.endpoint = (gm_endpoint)ep, .body = body, .length = len};
+    gm_problem prob;
+    gm_problem_init(&prob);
+    gm_error err;
+    gm_error_clear(&err);
+    if (gm_request_parse(&c.req, c.endpoint, body, len, NULL, &prob) != 0 ||
+        gm_scene_solve(c.req.scene, &err) != GM_OK) {
+        fprintf(stderr, "bench: %s does not solve\n", argv[3]);
+        return 1;
+    }
+    gm_problem_free(&prob);
+    gm_buf probe;
+    gm_buf_init(&probe, GM_API_MAX_RESPONSE);
+    gm_api_render(&c.req, &probe, &prob);
+    size_t bytes = probe.len;
+    gm_buf_free(&probe);
+    handle_ctx h = {.endpoint = c.endpoint, .body = body, .length = len};
+    timing tp = measure(parse_run, &c, 21, 1.0);
+    timing ts = measure(parse_solve_run, &c, 21, 1.0);
+    timing tr = measure(render_run, &c, 21, 1.0);
+    timing tw = measure(handle_run, &h, 21, 1.0);
+    printf("what\tmedian_s\tmin_s\tmax_s\treps\tbytes\n");
+    printf("parse\t%.6g\t%.6g\t%.6g\t%d\t%zu\n", tp.median, tp.min, tp.max, tp.reps, len);
+    printf("physics\t%.6g\t%.6g\t%.6g\t%d\t0\n", ts.median - tp.median, ts.min - tp.min,
+           ts.max - tp.max, ts.reps);
+    printf("render\t%.6g\t%.6g\t%.6g\t%d\t%zu\n", tr.median, tr.min, tr.max, tr.reps, bytes);
+    printf("whole\t%.6g\t%.6g\t%.6g\t%d\t%zu\n", tw.median, tw.min, tw.max, tw.reps,
+           h.reply_length);
+    gm_request_free(&c.req);
+    free(body);
+    return 0;
+}
+
 typedef struct spawn_ctx {
     char **argv;
     int devnull;
@@ -706,11 +814,14 @@ int main(int argc, char **argv)
         return mode_render();
     if (strcmp(mode, "handle") == 0)
         return mode_handle(argc, argv);
+    if (strcmp(mode, "floors") == 0)
+        return mode_floors(argc, argv);
     if (strcmp(mode, "spawn") == 0)
         return mode_spawn(argc, argv);
     if (strcmp(mode, "hcs-json") == 0)
         return mode_hcs_json();
     fprintf(stderr, "usage: bench calibrate | ode | closed | hcs | render | hcs-json\n"
-                    "       bench handle ENDPOINT FILE OUT | bench spawn PROGRAM [ARGS...]\n");
+                    "       bench handle ENDPOINT FILE OUT | bench floors ENDPOINT FILE\n"
+                    "       bench spawn PROGRAM [ARGS...]\n");
     return 2;
 }

@@ -94,4 +94,17 @@ $PY bench/report.py write "$OUT" bench
 for p in ode_speed_error hcs_scaling closed_form_cost; do
     gnuplot -e "dir='$OUT'; out='bench/$p.svg'" "bench/$p.gp"
 done
+step "6. floors of the request path, the served path, the served peer"
+bash bench/served.sh "$BENCH" "$BIN" "$OUT" > "$OUT/served.md"
+{
+    echo
+    echo "## The request path's floors, served, and the served peer"
+    echo
+    echo "bench/served.sh: in process, the parts of one request timed alone (bench floors,"
+    echo "medians); served, wrk's p50/p99 over ${GM_SERVED_SECONDS:-5} s per row, granmixd beside"
+    echo "the same model behind FastAPI + uvicorn + scipy (bench/peer/fastapi_peer.py, one worker)."
+    echo "The peer's given start takes about a second a request, so its rows hold a few samples."
+    echo
+    cat "$OUT/served.md"
+} >> bench/RESULTS.md
 step "done: bench/RESULTS.md"
