@@ -2,6 +2,7 @@
 
 #include "budget.h"
 
+#include <malloc.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -130,4 +131,14 @@ char *gm_buf_take(gm_buf *b, size_t *len)
     b->cap = 0;
     buf_uncharge(b);
     return data;
+}
+
+void gm_buf_keep_memory(void)
+{
+    /* Blocks below 64 MiB (the response ceiling) come from the heap; the
+     * heap's top is trimmed only past 256 MiB free.  Setting either turns
+     * off glibc's sliding thresholds, which would otherwise map every
+     * response over 128 KiB afresh until a first one was freed. */
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
 }

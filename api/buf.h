@@ -56,4 +56,10 @@ int gm_buf_putc(gm_buf *b, char c);
  * empty and may be reused. */
 char *gm_buf_take(gm_buf *b, size_t *len);
 
+/* Tells the allocator (glibc) to keep response-sized blocks on the heap
+ * and keep freed memory mapped: a response buffer of a few MiB then reuses
+ * the pages of the previous one instead of being mapped, faulted in page by
+ * page and unmapped for every request (bench/RESULTS.md, "floors").  Call
+ * once at start, before any thread (granmixd, the benchmarks). */
+void gm_buf_keep_memory(void);
 #endif

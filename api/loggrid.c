@@ -31,23 +31,55 @@ static int decimal_power(double x, long *k)
     return 1;
 }
 
-double gm_log_grid_point(double from, double to, size_t j, size_t last)
+/* What the grid's points share: whether to/from is a power of ten (and
+ * which), and whether from itself is one. */
+typedef struct log_grid {
+    double from, to;
+    long decades, f;
+    int decimal, from_decimal; /* decimal: to/from is 10^decades */
+} log_grid;
+
+static void log_grid_init(log_grid *g, double from, double to, size_t last)
 {
-    long decades = 0, f = 0;
-    double x = (double)j * (log(to) - log(from)) / (double)last;
-    double t = from * exp(x);
+    g->from = from;
+    g->to = to;
+    g->decades = 0;
+    g->f = 0;
+    g->decimal = last <= 1000000 && decimal_power(to / from, &g->decades);
+    g->from_decimal = g->decimal && decimal_power(from, &g->f);
+}
+
+static double log_grid_at(const log_grid *g, size_t j, size_t last)
+{
+    double x = (double)j * (log(g->to) - log(g->from)) / (double)last;
+    double t = g->from * exp(x);
     /* exp(x) alone overflows for a grid from a denormal to near DBL_MAX */
-    double general = isfinite(t) ? t : exp(log(from) + x);
-    if (last > 1000000 || !decimal_power(to / from, &decades))
+    double general = isfinite(t) ? t : exp(log(g->from) + x);
+    if (!g->decimal)
         return general;
-    long long num = (long long)j * decades;
+    long long num = (long long)j * g->decades;
     if (num % (long long)last != 0)
         return general;
     long k = (long)(num / (long long)last);
     double exact;
-    if (decimal_power(from, &f))
-        exact = pow10_exact(f + k);
+    if (g->from_decimal)
+        exact = pow10_exact(g->f + k);
     else
-        exact = k >= 0 ? from * pow10_exact(k) : from / pow10_exact(-k);
+        exact = k >= 0 ? g->from * pow10_exact(k) : g->from / pow10_exact(-k);
     return isfinite(exact) && exact > 0 ? exact : general;
+}
+
+double gm_log_grid_point(double from, double to, size_t j, size_t last)
+{
+    log_grid g;
+    log_grid_init(&g, from, to, last);
+    return log_grid_at(&g, j, last);
+}
+
+void gm_log_grid_fill(double from, double to, size_t last, double *out)
+{
+    log_grid g;
+    log_grid_init(&g, from, to, last);
+    for (size_t j = 1; j < last; j++)
+        out[j] = log_grid_at(&g, j, last);
 }

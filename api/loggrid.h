@@ -17,4 +17,9 @@
  * last + 1 points; the endpoints themselves are from and to. */
 double gm_log_grid_point(double from, double to, size_t j, size_t last);
 
+/* The same for every inner point: out[j] = gm_log_grid_point(from, to, j,
+ * last) for 0 < j < last, with the decades of to/from found once (the
+ * per-point call spends most of its time finding them again). */
+void gm_log_grid_fill(double from, double to, size_t last, double *out);
+
 #endif

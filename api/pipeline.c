@@ -208,6 +208,8 @@ void gm_pipeline_handle(gm_endpoint endpoint, const char *body, size_t length,
     gm_buf_init(&b, GM_API_MAX_RESPONSE);
     int csv = req.format == GM_FORMAT_CSV;
     int rc = gm_api_render(&req, &b, &p);
+    if (rc == 0 && b.len < b.max)
+        gm_buf_putc(&b, '\n'); /* the body's last byte, without a copy later */
     gm_request_free(&req);
     if (rc != 0) {
         gm_buf_free(&b);

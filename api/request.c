@@ -601,8 +601,7 @@ static void gm_parse_grid(const cJSON *obj, gm_input *in, gm_problem *p)
         double last = (double)(n - 1);
         if (spacing == 0) {
             /* api/loggrid.h: decades exact */
-            for (size_t j = 1; j + 1 < n; j++)
-                in->times[j] = gm_log_grid_point(from, to, j, n - 1);
+            gm_log_grid_fill(from, to, n - 1, in->times);
         } else {
             for (size_t j = 1; j + 1 < n; j++)
                 in->times[j] = from + (to - from) * ((double)j / last);
@@ -645,6 +644,12 @@ static void gm_parse_times(const cJSON *item, gm_input *in, gm_problem *p)
     cJSON_ArrayForEach (el, item) {
         char ptr[GM_PTR_SIZE];
         double t;
+        if (cJSON_IsNumber(el) && el->valuedouble >= 0 && isfinite(el->valuedouble)) {
+            if (store) /* the common case: no pointer text to format */
+                in->times[j] = el->valuedouble;
+            j++;
+            continue;
+        }
         snprintf(ptr, sizeof ptr, "/times/%zu", j);
         if (gm_json_number(el, ptr, "a number >= 0 (a time)", p, &t) &&
             gm_check_nonnegative(t, ptr, p) && store)

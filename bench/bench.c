@@ -798,6 +798,7 @@ static int mode_hcs_json(void)
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
+    gm_buf_keep_memory(); /* as granmixd does */
     const char *env = getenv("GM_BENCH_SCALE");
     if (env != NULL && atof(env) > 0)
         scale = atof(env);

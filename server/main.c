@@ -15,10 +15,12 @@
 #include "server/config.h"
 #include "server/http.h"
 #include "server/log.h"
+#include "api/buf.h"
 #include "core/clock.h"
 
 int main(int argc, char **argv)
 {
+    gm_buf_keep_memory(); /* response buffers reuse their pages */
     gm_config cfg;
     int rc = gm_config_load(&cfg, argc, argv);
     if (rc != 0) {

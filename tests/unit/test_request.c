@@ -9,10 +9,12 @@
 #include <cJSON.h>
 #include <math.h>
 #include <stdio.h>
+#include <float.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "api/handle.h"
+#include "api/loggrid.h"
 #include "api/json_strict.h"
 #include "api/problem.h"
 #include "api/request.h"
@@ -898,6 +900,84 @@ static void test_endpoint_names(void **state)
     gm_api_reply_free(&r);
 }
 
+/* The log grid's rule written out plainly, point by point (the form the
+ * library had before it found the decades once per grid): the reference of
+ * test_log_grid_fill. */
+static double ref_pow10(long k)
+{
+    char text[32];
+    snprintf(text, sizeof text, "1e%ld", k);
+    return strtod(text, NULL);
+}
+
+static int ref_decimal_power(double x, long *k)
+{
+    if (!(x > 0) || !isfinite(x))
+        return 0;
+    double l = log10(x);
+    if (!(fabs(l) < 400))
+        return 0;
+    long r = lround(l);
+    double p = ref_pow10(r);
+    if (!(p > 0) || !isfinite(p) || fabs(x / p - 1) > 4 * DBL_EPSILON)
+        return 0;
+    *k = r;
+    return 1;
+}
+
+static double ref_grid_point(double from, double to, size_t j, size_t last)
+{
+    long decades = 0, f = 0;
+    double x = (double)j * (log(to) - log(from)) / (double)last;
+    double t = from * exp(x);
+    double general = isfinite(t) ? t : exp(log(from) + x);
+    if (last > 1000000 || !ref_decimal_power(to / from, &decades))
+        return general;
+    long long num = (long long)j * decades;
+    if (num % (long long)last != 0)
+        return general;
+    long k = (long)(num / (long long)last);
+    double exact;
+    if (ref_decimal_power(from, &f))
+        exact = ref_pow10(f + k);
+    else
+        exact = k >= 0 ? from * ref_pow10(k) : from / ref_pow10(-k);
+    return isfinite(exact) && exact > 0 ? exact : general;
+}
+
+/* The grid filled at once equals the plain rule point by point, bit for bit,
+ * over grids with exact decades, from a non-decimal start, of one decade
+ * ratio 1, and of many points (the fill finds the decades once). */
+static void test_log_grid_fill(void **state)
+{
+    (void)state;
+    static const double grids[][2] = {{1e-3, 1e4},     {0.01, 1e6}, {3.7, 3.7e5},    {2.5, 2.5},
+                                      {1e-300, 1e300}, {0.3, 7.9},  {5e-324, 1e-300}};
+    static const size_t sizes[] = {2, 3, 5, 8, 101, 1000, 10000};
+    double *out = malloc(10000 * sizeof *out);
+    assert_non_null(out);
+    size_t compared = 0;
+    for (size_t g = 0; g < sizeof grids / sizeof grids[0]; g++)
+        for (size_t s = 0; s < sizeof sizes / sizeof sizes[0]; s++) {
+            size_t last = sizes[s] - 1;
+            gm_log_grid_fill(grids[g][0], grids[g][1], last, out);
+            for (size_t j = 1; j < last; j++) {
+                double want = ref_grid_point(grids[g][0], grids[g][1], j, last);
+                double one = gm_log_grid_point(grids[g][0], grids[g][1], j, last);
+                assert_memory_equal(&one, &want, sizeof want);
+                if (memcmp(&out[j], &want, sizeof want) != 0)
+                    fail_msg("grid %g..%g, %zu points, j=%zu: %.17g, point by point %.17g",
+                             grids[g][0], grids[g][1], last + 1, j, out[j], want);
+                compared++;
+            }
+        }
+    assert_true(compared > 30000);
+    /* and the decades are exact: 1e-3..1e4 in 8 points is 1e-3, 1e-2, ... */
+    gm_log_grid_fill(1e-3, 1e4, 7, out);
+    assert_true(out[3] == 1.0 && out[5] == 100.0 && out[1] == 1e-2);
+    free(out);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -926,6 +1006,7 @@ int main(void)
         cmocka_unit_test(test_all_errors_in_one_pass),
         cmocka_unit_test(test_options),
         cmocka_unit_test(test_endpoint_names),
+        cmocka_unit_test(test_log_grid_fill),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
