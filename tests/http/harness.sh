@@ -5,7 +5,8 @@
 #   ok NAME / not_ok NAME [WHY]   count and print one check ("ok - ...")
 #   check NAME COMMAND...         one check, passed when the command succeeds
 #   start NAME [FLAGS...]         granmixd on a free port: sets PORT and PID,
-#                                 its stderr in $tmp/NAME.log
+#                                 its stderr in $tmp/NAME.log; GM_START_WRAP
+#                                 (e.g. "taskset -c 0") runs it under a wrapper
 #   stop PID                      SIGTERM and wait; returns the exit status
 #   req NAME ARGS...              curl: headers in $tmp/NAME.h, body in
 #                                 $tmp/NAME.b; prints the status code
@@ -41,7 +42,8 @@ check() {
 start() {
     local name=$1
     shift
-    "$GM_BIN/granmixd" --port 0 "$@" 2>"$tmp/$name.log" &
+    # shellcheck disable=SC2086 # the wrapper is words
+    ${GM_START_WRAP:-} "$GM_BIN/granmixd" --port 0 "$@" 2>"$tmp/$name.log" &
     PID=$!
     servers+=("$PID")
     PORT=

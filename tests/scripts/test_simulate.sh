@@ -7,32 +7,20 @@
 # Ends with "N passed, M failed"; exits non-zero on any failure.
 set -u
 
-here=$(cd "$(dirname "$0")" && pwd)
-bin="${GM_BIN:-$here/../../bin}"
-py=/usr/bin/python3
-[ -x "$py" ] || py=python3
-tmp=$(mktemp -d)
-server_pid=
-cleanup() {
-    [ -n "$server_pid" ] && kill "$server_pid" 2>/dev/null && wait "$server_pid" 2>/dev/null
-    rm -rf "$tmp"
-}
-trap cleanup EXIT
+# The server's start and stop, tmp, ok / not_ok and the counters.
+. "$(dirname "$0")/../http/harness.sh"
+bin=$GM_BIN
+py=$PY
 
-passed=0
-failed=0
-ok() { passed=$((passed + 1)); echo "ok   $1"; }
-no() { failed=$((failed + 1)); echo "FAIL $1${2:+: $2}"; }
-
-# check NAME CODE: runs python CODE (with json, sys, and tmp = the folder).
-check() {
+# pycheck NAME CODE: runs python CODE (with json, sys, and tmp = the folder).
+pycheck() {
     local name=$1 code=$2
     if "$py" -c "import json, sys
 tmp = sys.argv[1]
 $code" "$tmp" 2>"$tmp/pyerr"; then
         ok "$name"
     else
-        no "$name" "$(tail -n 3 "$tmp/pyerr")"
+        not_ok "$name" "$(tail -n 3 "$tmp/pyerr")"
     fi
 }
 
@@ -50,15 +38,15 @@ echo "{$base, \"simulation\": {\"particles\": 3000, \"replicas\": 3, \"seed\": 1
 if "$bin/granmix" simulate "$tmp/sim.json" >"$tmp/sim.out" 2>"$tmp/sim.err"; then
     ok "simulate exits 0"
 else
-    no "simulate exits 0" "$(head -c 300 "$tmp/sim.out" "$tmp/sim.err")"
+    not_ok "simulate exits 0" "$(head -c 300 "$tmp/sim.out" "$tmp/sim.err")"
 fi
-check "the theory is the msd response byte for byte" '
+pycheck "the theory is the msd response byte for byte" '
 sim = open(tmp + "/sim.out").read().rstrip("\n")
 msd = open(tmp + "/msd.out").read().rstrip("\n")
 at = sim.rindex(",\"simulation\":")
 assert sim[:at] + "}" == msd, "theory differs"
 '
-check "simulation: every series at every time, T_rot and errors where they exist" '
+pycheck "simulation: every series at every time, T_rot and errors where they exist" '
 d = json.load(open(tmp + "/sim.out"))
 s = d["simulation"]
 nt = len(d["times"])
@@ -80,7 +68,7 @@ for k, sp in enumerate(s["species"]):
     m = sp["msd"]
     assert m[1] < m[3] < m[2] < m[4]
 '
-check "simulated and theoretical temperatures and MSD agree to about 10 %" '
+pycheck "simulated and theoretical temperatures and MSD agree to about 10 %" '
 d = json.load(open(tmp + "/sim.out"))
 for k, sp in enumerate(d["simulation"]["species"]):
     th = d["species"][k]
@@ -93,10 +81,10 @@ for k, sp in enumerate(d["simulation"]["species"]):
 # 2. same seed, same bytes; another seed differs.
 "$bin/granmix" simulate "$tmp/sim.json" >"$tmp/sim2.out" 2>/dev/null
 "$bin/granmix" simulate "$tmp/sim12.json" >"$tmp/sim12.out" 2>/dev/null
-if cmp -s "$tmp/sim.out" "$tmp/sim2.out"; then ok "same seed, same bytes"; else no "same seed, same bytes"; fi
+if cmp -s "$tmp/sim.out" "$tmp/sim2.out"; then ok "same seed, same bytes"; else not_ok "same seed, same bytes"; fi
 # on 1 and on 2 threads: section 6, through the server (its compute budget
 # makes a run too large refused, with the thread count in the message).
-check "another seed, another simulation, the same theory" '
+pycheck "another seed, another simulation, the same theory" '
 a = open(tmp + "/sim.out").read(); b = open(tmp + "/sim12.out").read()
 i, j = a.rindex(",\"simulation\":"), b.rindex(",\"simulation\":")
 assert a[:i] == b[:j] and a[i:] != b[j:]
@@ -111,7 +99,7 @@ cat >"$tmp/elastic.json" <<'EOF'
  "simulation": {"particles": 2000, "replicas": 1, "seed": 3}}
 EOF
 "$bin/granmix" simulate "$tmp/elastic.json" >"$tmp/elastic.out" 2>/dev/null
-check "elastic rough gas: T_tr + T_rot conserved to 1e-12; no error bars with one replica" '
+pycheck "elastic rough gas: T_tr + T_rot conserved to 1e-12; no error bars with one replica" '
 d = json.load(open(tmp + "/elastic.out"))
 sp = d["simulation"]["species"][0]
 E = [a + b for a, b in zip(sp["T_tr_series"], sp["T_rot_series"])]
@@ -127,7 +115,7 @@ cat >"$tmp/smooth.json" <<'EOF'
  "times": [0, 30], "simulation": {"particles": 1000, "replicas": 2}}
 EOF
 "$bin/granmix" simulate "$tmp/smooth.json" >"$tmp/smooth.out" 2>/dev/null
-check "smooth particles: T_rot series are null" '
+pycheck "smooth particles: T_rot series are null" '
 d = json.load(open(tmp + "/smooth.out"))
 for sp in d["simulation"]["species"]:
     assert sp["T_rot_series"] is None and sp["T_rot_series_err"] is None
@@ -142,7 +130,7 @@ cat >"$tmp/tracer.json" <<'EOF'
  "times": [0, 20, 100], "simulation": {"particles": 2000, "replicas": 2, "seed": 5}}
 EOF
 "$bin/granmix" simulate "$tmp/tracer.json" >"$tmp/tracer.out" 2>/dev/null
-check "tracers: simulated as test particles" '
+pycheck "tracers: simulated as test particles" '
 d = json.load(open(tmp + "/tracer.out"))
 s = d["simulation"]
 assert [x["particles"] for x in s["species"]] == [1000, 1000]
@@ -157,10 +145,10 @@ expect() { # NAME STATUS POINTER JSON
     "$bin/granmix" simulate "$tmp/bad.json" >"$tmp/bad.out" 2>/dev/null
     local rc=$?
     if [ "$rc" -ne 1 ]; then
-        no "$name" "exit $rc"
+        not_ok "$name" "exit $rc"
         return
     fi
-    check "$name" "
+    pycheck "$name" "
 d = json.load(open(tmp + '/bad.out'))
 assert d['status'] == $status, d
 assert '$pointer' in [e['pointer'] for e in d.get('errors', [])], d
@@ -183,29 +171,23 @@ expect "mixture errors are reported too: 422" 422 /species/0/mass \
     '{"species": [{"mass": -1, "diameter": 1, "density": 0.01}], "times": [1], "restitution": {"normal": 0.9, "tangential": 0.5}, "simulation": {"particles": 1000}}'
 
 # 6. the server: same bytes as the CLI, and a refusal past its budget
-"$bin/granmixd" --port 0 --compute-seconds 2 2>"$tmp/server.log" &
-server_pid=$!
 port=
-for _ in $(seq 50); do
-    port=$(sed -n 's/^granmixd listening on 127\.0\.0\.1:\([0-9][0-9]*\)$/\1/p' "$tmp/server.log")
-    [ -n "$port" ] && break
-    sleep 0.1
-done
+start server --compute-seconds 2 && port=$PORT
 if [ -z "$port" ]; then
-    no "server starts" "$(head -c 300 "$tmp/server.log")"
+    not_ok "server starts" "$(head -c 300 "$tmp/server.log")"
 else
     curl -s -H 'Content-Type: application/json' --data-binary @"$tmp/sim.json" "http://127.0.0.1:$port/v1/simulate" >"$tmp/http.out"
     if cmp -s "$tmp/http.out" "$tmp/sim.out"; then
         ok "POST /v1/simulate: the CLI's bytes"
     else
-        no "POST /v1/simulate: the CLI's bytes" "$(head -c 200 "$tmp/http.out")"
+        not_ok "POST /v1/simulate: the CLI's bytes" "$(head -c 200 "$tmp/http.out")"
     fi
     big="{$base, \"simulation\": {\"particles\": 2000000, \"replicas\": 64}}"
     t0=$(date +%s.%N)
     code=$(curl -s -o "$tmp/big.out" -w '%{http_code}' -H 'Content-Type: application/json' --data-binary "$big" \
         "http://127.0.0.1:$port/v1/simulate")
     t1=$(date +%s.%N)
-    check "past the budget: 422 simulation-too-large before running" "
+    pycheck "past the budget: 422 simulation-too-large before running" "
 d = json.load(open(tmp + '/big.out'))
 assert '$code' == '422' and d['type'].endswith('/simulation-too-large'), d
 assert 'budget' in d['detail']
@@ -218,18 +200,14 @@ fi
 #    replica): a server under taskset -c 0 has one, under -c 0,1 two; the
 #    refusal of a run past the budget names the thread count, which shows
 #    that it did change.
-tset_port() { # NAME CPUS: starts granmixd under taskset, prints its port
-    taskset -c "$2" "$bin/granmixd" --port 0 --compute-seconds 2 --access-log off >/dev/null 2>"$tmp/$1.log" &
-    echo $! >"$tmp/$1.pid"
-    for _ in $(seq 50); do
-        p=$(sed -n 's/^granmixd listening on 127\.0\.0\.1:\([0-9][0-9]*\)$/\1/p' "$tmp/$1.log")
-        [ -n "$p" ] && { echo "$p"; return 0; }
-        sleep 0.1
-    done
-    return 1
+# start_pinned NAME CPUS: the harness's start under taskset; sets PORT, PID
+start_pinned() {
+    local name=$1 cpus=$2
+    GM_START_WRAP="taskset -c $cpus" start "$name" --compute-seconds 2 --access-log off
 }
+p1= p2=
 if [ "$(nproc)" -ge 2 ] && command -v taskset >/dev/null &&
-    p1=$(tset_port one 0) && p2=$(tset_port two 0,1); then
+    start_pinned one 0 && p1=$PORT && pid1=$PID && start_pinned two 0,1 && p2=$PORT && pid2=$PID; then
     big="{$base, \"simulation\": {\"particles\": 2000000, \"replicas\": 64}}"
     for n in 1 2; do
         p=$p1; [ $n = 2 ] && p=$p2
@@ -238,20 +216,21 @@ if [ "$(nproc)" -ge 2 ] && command -v taskset >/dev/null &&
         curl -s -H 'Content-Type: application/json' --data-binary "$big" \
             "http://127.0.0.1:$p/v1/simulate" >"$tmp/huge_t$n.out"
     done
-    kill "$(cat "$tmp/one.pid")" "$(cat "$tmp/two.pid")" 2>/dev/null
+    stop "$pid1"
+    stop "$pid2"
     if grep -q 'on 1 threads' "$tmp/huge_t1.out" && grep -q 'on 2 threads' "$tmp/huge_t2.out"; then
         ok "taskset -c 0: the simulation runs on 1 thread; -c 0,1: on 2"
     else
-        no "taskset -c 0: the simulation runs on 1 thread; -c 0,1: on 2" "$(head -c 300 "$tmp/huge_t1.out")"
+        not_ok "taskset -c 0: the simulation runs on 1 thread; -c 0,1: on 2" "$(head -c 300 "$tmp/huge_t1.out")"
     fi
     if cmp -s "$tmp/sim_t1.out" "$tmp/sim.out" && cmp -s "$tmp/sim_t2.out" "$tmp/sim.out"; then
         ok "same seed on 1 and on 2 threads: the same bytes"
     else
-        no "same seed on 1 and on 2 threads: the same bytes"
+        not_ok "same seed on 1 and on 2 threads: the same bytes"
     fi
 else
-    no "same seed on 1 and on 2 threads" "needs 2 processors, taskset (util-linux) and the server"
+    not_ok "same seed on 1 and on 2 threads" "needs 2 processors, taskset (util-linux) and the server"
 fi
 
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
