@@ -138,8 +138,8 @@ int gm_json_put_doubles(gm_buf *b, const double *x, size_t n, size_t stride)
     gm_buf_putc(b, '[');
     char tmp[GM_DOUBLE_BUF_SIZE + 1];
     for (size_t j = 0; j < n; j++) {
-        if (b->status == GM_BUF_OK && b->data != NULL &&
-            b->cap - b->len > GM_DOUBLE_BUF_SIZE + 1 && b->max - b->len > GM_DOUBLE_BUF_SIZE + 1) {
+        if (b->status == GM_BUF_OK && b->data != NULL && b->cap - b->len > GM_DOUBLE_BUF_SIZE + 1 &&
+            b->max - b->len > GM_DOUBLE_BUF_SIZE + 1) {
             /* room already there (a presized response): the digits go
              * straight into the buffer, not through tmp */
             char *at = b->data + b->len;
