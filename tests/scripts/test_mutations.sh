@@ -7,40 +7,17 @@
 # count (default 2000), GM_MUTATION_SEED the seed (default fixed, so a failure
 # reproduces).  Ends with "N passed, M failed".
 set -u
-root=$(cd "$(dirname "$0")/../.." && pwd)
-GM_BIN=${GM_BIN:-$root/bin}
-if [ -x /usr/bin/python3 ]; then PY=/usr/bin/python3; else PY=python3; fi
-tmp=$(mktemp -d)
-srv=
-cleanup() {
-    [ -n "$srv" ] && kill -9 "$srv" 2>/dev/null
-    wait 2>/dev/null
-    rm -rf "$tmp"
-}
-trap cleanup EXIT
-trap 'exit 1' INT TERM
-pass=0
-fail=0
-check() {
-    local name=$1
-    shift
-    if "$@"; then pass=$((pass + 1)); echo "ok - $name"; else fail=$((fail + 1)); echo "not ok - $name"; fi
-}
+# root, GM_BIN, PY, tmp, check, the counters and the server's start and stop.
+. "$(dirname "$0")/../http/harness.sh"
 
 # A small budget keeps a mutant that asks for much work from stalling the run.
-"$GM_BIN/granmixd" --port 0 --compute-seconds 0.5 --access-log off 2>"$tmp/server.log" &
-srv=$!
-port=
-for _ in $(seq 200); do
-    port=$(sed -n 's/^granmixd listening on 127\.0\.0\.1:\([0-9][0-9]*\)$/\1/p' "$tmp/server.log")
-    [ -n "$port" ] && break
-    sleep 0.05
-done
-if [ -z "$port" ]; then
+if ! start server --compute-seconds 0.5 --access-log off; then
     echo "not ok - the server did not start"
     echo "0 passed, 1 failed"
     exit 1
 fi
+port=$PORT
+srv=$PID
 n=${GM_MUTATIONS:-2000}
 seed=${GM_MUTATION_SEED:-20260101}
 "$PY" "$root/tests/http/mutate.py" "$port" "$n" "$seed" >"$tmp/result.json"
@@ -62,10 +39,8 @@ code=$(curl -s -m 5 -o "$tmp/h.b" -w '%{http_code}' "http://127.0.0.1:$port/heal
 c2=$(curl -s -m 30 -o /dev/null -w '%{http_code}' -H 'Content-Type: application/json' --data-binary @"$root/tests/cases/fig1_ternary.json" \
     "http://127.0.0.1:$port/v1/msd")
 check "the server is healthy after: /healthz 200, a real request 200" test "$code" = 200 -a "$c2" = 200
-kill -TERM "$srv"
-wait "$srv"
+stop "$srv"
 rc=$?
-srv=
 check "and exits 0 on SIGTERM" test "$rc" = 0
 check "no sanitizer report or library panic in the server log" \
     bash -c "! grep -E 'Sanitizer|runtime error:|MHD_PANIC|Fatal error' '$tmp/server.log'"

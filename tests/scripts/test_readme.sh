@@ -8,30 +8,14 @@
 # (tests/docs/figures_check.py).  Ends with
 # "N passed, M failed".
 set -u
-root=$(cd "$(dirname "$0")/../.." && pwd)
-GM_BIN=${GM_BIN:-$root/bin}
-if [ -x /usr/bin/python3 ]; then PY=/usr/bin/python3; else PY=python3; fi
-tmp=$(mktemp -d)
-srv=
-cleanup() {
-    [ -n "$srv" ] && kill "$srv" 2>/dev/null
-    wait 2>/dev/null
-    rm -rf "$tmp"
-}
-trap cleanup EXIT
-"$GM_BIN/granmixd" --port 0 --access-log off 2>"$tmp/server.log" &
-srv=$!
-port=
-for _ in $(seq 200); do
-    port=$(sed -n 's/^granmixd listening on 127\.0\.0\.1:\([0-9][0-9]*\)$/\1/p' "$tmp/server.log")
-    [ -n "$port" ] && break
-    sleep 0.05
-done
-if [ -z "$port" ]; then
+# root, GM_BIN, PY, tmp and the server's start and cleanup.
+. "$(dirname "$0")/../http/harness.sh"
+if ! start server --access-log off; then
     echo "not ok - granmixd did not start: $(head -c 300 "$tmp/server.log")"
     echo "0 passed, 1 failed"
     exit 1
 fi
+port=$PORT
 "$PY" "$root/tests/docs/readme_check.py" "$root/README.md" "$root" "$GM_BIN" "$port" >"$tmp/readme.out"
 rc1=$?
 "$PY" "$root/tests/docs/figures_check.py" "$root" "$GM_BIN" >"$tmp/figures.out"
