@@ -9,42 +9,19 @@
 #     expected, memory flat, exit 0 on SIGTERM (`make soak` is the long run).
 # Loopback only, bounded in time.  Ends with "N passed, M failed".
 set -u
-root=$(cd "$(dirname "$0")/../.." && pwd)
-GM_BIN=${GM_BIN:-$root/bin}
-if [ -x /usr/bin/python3 ]; then PY=/usr/bin/python3; else PY=python3; fi
-tmp=$(mktemp -d)
-pids=()
-srv=
-cleanup() {
-    for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
-    [ -n "$srv" ] && kill -9 "$srv" 2>/dev/null
-    wait 2>/dev/null
-    rm -rf "$tmp"
-}
-trap cleanup EXIT
-trap 'exit 1' INT TERM
-pass=0
-fail=0
-check() {
-    local name=$1
-    shift
-    if "$@"; then pass=$((pass + 1)); echo "ok - $name"; else fail=$((fail + 1)); echo "not ok - $name"; fi
-}
+# root, GM_BIN, PY, tmp, check, the counters, the server's start and the
+# cleanup of every process started (the servers and the wrk helpers).
+. "$(dirname "$0")/../http/harness.sh"
 if ! command -v wrk >/dev/null; then
     echo "not ok - wrk is not installed (make deps-rel)"
     echo "0 passed, 1 failed"
     exit 1
 fi
 
-"$GM_BIN/granmixd" --port 0 --shutdown-seconds 20 --access-log off 2>"$tmp/server.log" &
-srv=$!
-port=
-for _ in $(seq 200); do
-    port=$(sed -n 's/^granmixd listening on 127\.0\.0\.1:\([0-9][0-9]*\)$/\1/p' "$tmp/server.log")
-    [ -n "$port" ] && break
-    sleep 0.05
-done
-[ -n "$port" ] || { echo "not ok - the server did not start"; echo "0 passed, 1 failed"; exit 1; }
+start server --shutdown-seconds 20 --access-log off ||
+    { echo "not ok - the server did not start"; echo "0 passed, 1 failed"; exit 1; }
+port=$PORT
+srv=$PID
 U=http://127.0.0.1:$port
 curl -s -m 5 "$U/v1/example" >"$tmp/example.json"
 printf '{"species":[{"mass":-1,"diameter":1,"density":0.001}],"restitution":{"normal":0.5,"tangential":0.5},"times":[1]}' >"$tmp/bad.json"
@@ -61,7 +38,7 @@ for k in "healthz GET /healthz - 200" "msd POST /v1/msd example.json 200" \
     case $4 in -) ;; /*) body=$4 ;; *) body=$tmp/$4 ;; esac
     GM_WRK_METHOD=$2 GM_WRK_BODY=$body GM_WRK_EXPECT=$5 GM_WRK_OUT=$tmp/$1.json \
         timeout 30 wrk -t1 -c8 -d6s --timeout 5s -s "$root/tests/load/mixed.lua" "$U$3" >"$tmp/$1.wrk" 2>&1 &
-    pids+=($!)
+    helpers+=($!)
 done
 sleep 2
 "$PY" "$root/tests/http/inflight.py" "$port" "$srv" "$tmp/second.json" 4 >"$tmp/inflight.json"
@@ -70,9 +47,9 @@ wait "$srv"
 rc=$?
 ms=$(( ($(date +%s%N) - t0) / 1000000 ))
 srv=
-wait "${pids[@]}" 2>/dev/null
+wait "${helpers[@]}" 2>/dev/null
 wrk_rc=$?
-pids=()
+helpers=()
 check "SIGTERM under load: the 4 computations in flight are answered 200, with Connection: close" \
     "$PY" -c "
 import json, sys
