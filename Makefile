@@ -6,7 +6,7 @@
 #   make deps     installs (or prints how to install) the Debian packages
 #   make SAN=1 …  the same with AddressSanitizer + UndefinedBehaviorSanitizer (build-san/)
 #   make TSAN=1 … the same with ThreadSanitizer (build-tsan/, bin-tsan/); make tsan-test
-#   make lint     clang-format check and cppcheck
+#   make lint     the layers checked (no include against them, no cycle), clang-format, cppcheck
 
 CC      ?= cc
 PREFIX  ?= /usr/local
@@ -80,13 +80,19 @@ $(BUILD)/libgmapi.a: $(API_OBJ)
 $(BINDIR)/granmix: $(CLI_OBJ) $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ -o $@ $(LDLIBS)
-$(BINDIR)/granmixd: $(SRV_OBJ) $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
+# The server library: everything of granmixd but its main(), with the
+# dashboard's embedded files; the unit suites link it like the binary does.
+$(BUILD)/libgmserver.a: $(filter-out $(BUILD)/server/main.o,$(SRV_OBJ)) $(BUILD)/web/assets.o
+	@rm -f $@; ar rcs $@ $^
+$(BINDIR)/granmixd: $(BUILD)/server/main.o $(BUILD)/libgmserver.a $(BUILD)/libgmapi.a \
+                    $(BUILD)/libgmcore.a
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ -o $@ $(LDLIBS)
 
-$(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
+$(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libgmserver.a $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $< $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a -o $@ $(LDLIBS) -lcmocka -lquadmath
+	$(CC) $(CFLAGS) $< $(BUILD)/libgmserver.a $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a -o $@ \
+	  $(LDLIBS) -lcmocka -lquadmath
 
 # Every unit suite, then every script suite (tests/scripts/*.sh, which get
 # the binaries' folder in GM_BIN).  Each suite prints its own summary line.
@@ -132,17 +138,26 @@ deps-build:
 deps-check:
 	@pkg-config --exists $(PKGS) || { echo "build dependencies missing: run 'make deps'"; exit 1; }
 
-# Refreshes the computed examples in api/openapi.json from the CLI, then
-# embeds the document as a C string (api/openapi.c, served at /openapi.json).
+# Refreshes the computed examples in api/openapi.json from the CLI.  The
+# document itself is embedded into granmixd at build time, with the
+# dashboard's files (web/embed.c, build/web/assets.c).
 openapi: $(BINDIR)/granmix
 	python3 api/openapi_examples.py $(BINDIR) api/openapi.json
-	python3 api/openapi_embed.py api/openapi.json > api/openapi.c.tmp && mv api/openapi.c.tmp api/openapi.c
 
+# Every C file of the project: the layers, the tools, the tests, the benchmarks.
+C_ALL := $(sort $(wildcard core/*.[ch] api/*.[ch] cli/*.[ch] server/*.[ch] web/*.[ch] mpi/*.[ch] \
+           bench/*.[ch] tests/unit/*.[ch] tests/fuzz/*.[ch]))
 format:
-	clang-format -i core/*.[ch] server/*.[ch]
+	clang-format -i $(C_ALL)
+# The layering (tests/lint/check_layers.py: who may include whom, no include
+# cycle), the format, then cppcheck over the same files (cppcheck cannot
+# read __float128 literals such as 1.5Q: test_cooling_quad.c, whose
+# reference constants need them, is the one file it skips).
 lint:
-	clang-format --dry-run --Werror core/*.[ch] server/*.[ch]
-	cppcheck --quiet --error-exitcode=1 --enable=warning,performance,portability -I. core api cli server
+	python3 tests/lint/check_layers.py
+	clang-format --dry-run --Werror $(C_ALL)
+	cppcheck --quiet --error-exitcode=1 --enable=warning,performance,portability \
+	  --suppress=missingIncludeSystem -I. $(filter-out tests/unit/test_cooling_quad.c,$(C_ALL))
 
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin
@@ -166,13 +181,12 @@ WEB_FILES := web/index.html $(sort $(wildcard web/*.js web/*.css web/*.svg web/v
 $(BUILD)/tools/embed: web/embed.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) -O2 $(WARN) $< -o $@
-$(BUILD)/web/assets.c: $(BUILD)/tools/embed $(WEB_FILES)
+$(BUILD)/web/assets.c: $(BUILD)/tools/embed $(WEB_FILES) api/openapi.json
 	@mkdir -p $(dir $@)
-	$(BUILD)/tools/embed $@ $(WEB_FILES)
+	$(BUILD)/tools/embed $@ $(WEB_FILES) /openapi.json=api/openapi.json
 $(BUILD)/web/assets.o: $(BUILD)/web/assets.c web/assets.h
 	$(CC) $(CFLAGS) -c $< -o $@
-$(BINDIR)/granmixd: $(BUILD)/web/assets.o
-$(BUILD)/server/routes.o $(BUILD)/server/static.o: web/assets.h
+$(BUILD)/server/routes.o $(BUILD)/server/static.o $(BUILD)/server/http.o: web/assets.h
 
 .PHONY: deps-web figures screenshot
 test: deps-web
@@ -189,8 +203,9 @@ figures: all
 # make bench: builds the harness bench/bench.c against the two libraries and
 # runs bench/run.sh (under 5 minutes), which times every path, runs the Python
 # peer (bench/peer/), and rewrites bench/RESULTS.md and bench/*.svg.
-# gnuplot draws the plots; the peer needs Debian's python3-numpy/-scipy.
-DEB_BENCH := gnuplot-nox python3-numpy python3-scipy
+# gnuplot draws the plots; the peer needs Debian's python3-numpy/-scipy, its
+# served form (bench/served.sh) python3-fastapi/-uvicorn, and wrk drives both.
+DEB_BENCH := gnuplot-nox python3-numpy python3-scipy python3-fastapi python3-uvicorn wrk
 .PHONY: bench
 $(BUILD)/bench/bench: bench/bench.c $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
 	@mkdir -p $(dir $@)
@@ -210,7 +225,8 @@ $(BUILD)/bench/dsmc_bench: bench/dsmc_bench.c $(BUILD)/libgmapi.a $(BUILD)/libgm
 	$(CC) $(CFLAGS) $< $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
 # make bench-metrics: what the /metrics counters cost a request (bench/metrics_bench.c).
 .PHONY: bench-metrics
-$(BUILD)/bench/metrics_bench: bench/metrics_bench.c $(BUILD)/server/metrics.o $(BUILD)/libgmapi.a
+$(BUILD)/bench/metrics_bench: bench/metrics_bench.c $(BUILD)/server/metrics.o $(BUILD)/libgmapi.a \
+                         $(BUILD)/libgmcore.a
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $^ -o $@ $(LDLIBS)
 bench-metrics: $(BUILD)/bench/metrics_bench

@@ -2,6 +2,7 @@
 
 #include "budget.h"
 
+#include <malloc.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -107,15 +108,9 @@ int gm_buf_append(gm_buf *b, const void *p, size_t n)
     return GM_BUF_OK;
 }
 
-int gm_buf_puts(gm_buf *b, const char *s)
-{
-    return gm_buf_append(b, s, strlen(s));
-}
+int gm_buf_puts(gm_buf *b, const char *s) { return gm_buf_append(b, s, strlen(s)); }
 
-int gm_buf_putc(gm_buf *b, char c)
-{
-    return gm_buf_append(b, &c, 1);
-}
+int gm_buf_putc(gm_buf *b, char c) { return gm_buf_append(b, &c, 1); }
 
 char *gm_buf_take(gm_buf *b, size_t *len)
 {
@@ -136,4 +131,14 @@ char *gm_buf_take(gm_buf *b, size_t *len)
     b->cap = 0;
     buf_uncharge(b);
     return data;
+}
+
+void gm_buf_keep_memory(void)
+{
+    /* Blocks below 64 MiB (the response ceiling) come from the heap; the
+     * heap's top is trimmed only past 256 MiB free.  Setting either turns
+     * off glibc's sliding thresholds, which would otherwise map every
+     * response over 128 KiB afresh until a first one was freed. */
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
 }

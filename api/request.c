@@ -14,12 +14,12 @@
 #include "loggrid.h"
 #include "json_write.h"
 #include "numwriter.h"
-#include "render.h"
+#include "members.h"
+#include "response_limits.h"
 
 /* Longest pointer built from fixed field names ("/species/255/inertia"). */
 #define GM_PTR_SIZE 96
 /* Bytes of a user's string quoted back in a message. */
-#define GM_QUOTE_MAX 48
 
 /* One species as read from the request, before the mixture is built. */
 typedef struct gm_species_in {
@@ -43,7 +43,7 @@ typedef struct gm_input {
     double eps, beta;
     gm_pair_in *pairs; /* restitution.pairs, malloc'ed; NULL when absent */
     size_t n_pairs;
-    int model; /* gm_model; -1 when invalid */
+    int model;                               /* gm_model; -1 when invalid */
     int pair_correlation, start, integrator; /* -1 when invalid */
     double tolerance;
     int has_tolerance;
@@ -53,9 +53,8 @@ typedef struct gm_input {
     int times_ok;
 } gm_input;
 
-static const char *const gm_top_fields[] = {"species",   "restitution", "pair_correlation",
-                                            "start",     "times",       "tolerance",
-                                            "integrator", "model"};
+static const char *const gm_top_fields[] = {"species", "restitution", "pair_correlation", "start",
+                                            "times",   "tolerance",   "integrator",       "model"};
 enum {
     TOP_SPECIES,
     TOP_RESTITUTION,
@@ -118,56 +117,16 @@ static void gm_join(char *out, size_t size, const char *parent, const char *fiel
         out[size - 1] = '\0';
 }
 
-/* Lists names as "a, b, c" (quoted when quote) into out. */
-static void gm_list_names(char *out, size_t size, const char *const *names, size_t n, int quote)
-{
-    size_t used = 0;
-    out[0] = '\0';
-    for (size_t i = 0; i < n && used < size; i++) {
-        int w =
-            snprintf(out + used, size - used, quote ? "%s\"%s\"" : "%s%s", i ? ", " : "", names[i]);
-        if (w < 0)
-            break;
-        used += (size_t)w;
-    }
-}
-
-/* Sorts the members of object obj into slots[i] by names[i] and reports
- * every member whose key is not among names as an unknown field (400). */
-static void gm_collect(const cJSON *obj, const char *path, const char *const *names, size_t n,
-                       const cJSON **slots, gm_problem *p)
-{
-    for (size_t i = 0; i < n; i++)
-        slots[i] = NULL;
-    const cJSON *m;
-    cJSON_ArrayForEach (m, obj) {
-        size_t i = 0;
-        while (i < n && strcmp(m->string, names[i]) != 0)
-            i++;
-        if (i < n) {
-            slots[i] = m; /* keys are unique: the strict checker saw to it */
-            continue;
-        }
-        char allowed[256];
-        gm_list_names(allowed, sizeof allowed, names, n, 0);
-        size_t len = strlen(m->string);
-        size_t shown = gm_utf8_prefix(m->string, len, GM_QUOTE_MAX);
-        gm_problem_add_key(p, GM_PROBLEM_SHAPE, path, m->string,
-                           "unknown field \"%.*s\"%s; allowed: %s", (int)shown, m->string,
-                           shown < len ? "..." : "", allowed);
-    }
-}
-
 static void gm_missing(gm_problem *p, const char *ptr, const char *what)
 {
     gm_problem_add(p, GM_PROBLEM_SHAPE, ptr, "is required: %s", what);
 }
 
-int gm_json_number(const cJSON *item, const char *ptr, const char *what, gm_problem *p,
-                   double *out)
+int gm_json_number(const cJSON *item, const char *ptr, const char *what, gm_problem *p, double *out)
 {
     if (!cJSON_IsNumber(item)) {
-        gm_problem_add(p, GM_PROBLEM_SHAPE, ptr, "must be %s, got %s", what, gm_json_type_name(item));
+        gm_problem_add(p, GM_PROBLEM_SHAPE, ptr, "must be %s, got %s", what,
+                       gm_json_type_name(item));
         return 0;
     }
     if (!isfinite(item->valuedouble)) {
@@ -217,7 +176,7 @@ static int gm_enum(const cJSON *item, const char *ptr, const char *const *names,
     if (item == NULL)
         return dflt;
     char allowed[128];
-    gm_list_names(allowed, sizeof allowed, names, n, 1);
+    gm_members_list(allowed, sizeof allowed, names, n, 1);
     if (!cJSON_IsString(item)) {
         gm_problem_add(p, GM_PROBLEM_SHAPE, ptr, "must be one of %s, got %s", allowed,
                        gm_json_type_name(item));
@@ -272,7 +231,7 @@ static void gm_parse_one_species(const cJSON *el, size_t k, gm_species_in *sp, g
         return;
     }
     const cJSON *f[GM_COUNT(gm_species_fields)];
-    gm_collect(el, sp_ptr, gm_species_fields, GM_COUNT(gm_species_fields), f, p);
+    gm_members_collect(el, sp_ptr, gm_species_fields, GM_COUNT(gm_species_fields), f, p);
 
     gm_species_in tmp;
     if (sp == NULL)
@@ -421,8 +380,9 @@ static long gm_pair_member(const cJSON *item, const char *ptr, const gm_input *i
     }
     size_t len = strlen(item->valuestring);
     size_t shown = gm_utf8_prefix(item->valuestring, len, GM_QUOTE_MAX);
-    gm_problem_add(p, GM_PROBLEM_VALUE, ptr, "names no species: \"%.*s\"%s is not a name in /species",
-                   (int)shown, item->valuestring, shown < len ? "..." : "");
+    gm_problem_add(p, GM_PROBLEM_VALUE, ptr,
+                   "names no species: \"%.*s\"%s is not a name in /species", (int)shown,
+                   item->valuestring, shown < len ? "..." : "");
     return -1;
 }
 
@@ -462,13 +422,14 @@ static void gm_parse_pairs(const cJSON *arr, gm_input *in, int defaults_ok, gm_p
         snprintf(at, sizeof at, "/restitution/pairs/%zu", j);
         j++;
         if (!cJSON_IsObject(el)) {
-            gm_problem_add(p, GM_PROBLEM_SHAPE, at, "must be an object {\"species\": [a, b], "
-                                                    "\"normal\", \"tangential\"}, got %s",
+            gm_problem_add(p, GM_PROBLEM_SHAPE, at,
+                           "must be an object {\"species\": [a, b], "
+                           "\"normal\", \"tangential\"}, got %s",
                            gm_json_type_name(el));
             continue;
         }
         const cJSON *f[GM_COUNT(gm_pair_fields)];
-        gm_collect(el, at, gm_pair_fields, GM_COUNT(gm_pair_fields), f, p);
+        gm_members_collect(el, at, gm_pair_fields, GM_COUNT(gm_pair_fields), f, p);
         gm_pair_in pr = {0, 0, in->eps, in->beta, 0};
         int ok = 1;
         gm_join(ptr, sizeof ptr, at, "species");
@@ -548,7 +509,8 @@ static void gm_parse_restitution(const cJSON *obj, gm_input *in, gm_problem *p)
         return;
     }
     const cJSON *f[GM_COUNT(gm_restitution_fields)];
-    gm_collect(obj, "/restitution", gm_restitution_fields, GM_COUNT(gm_restitution_fields), f, p);
+    gm_members_collect(obj, "/restitution", gm_restitution_fields, GM_COUNT(gm_restitution_fields),
+                       f, p);
     int ok = 1;
     if (f[0] == NULL) {
         gm_missing(p, "/restitution/normal",
@@ -580,7 +542,7 @@ static void gm_parse_restitution(const cJSON *obj, gm_input *in, gm_problem *p)
 static void gm_parse_grid(const cJSON *obj, gm_input *in, gm_problem *p)
 {
     const cJSON *f[GM_COUNT(gm_grid_fields)];
-    gm_collect(obj, "/times", gm_grid_fields, GM_COUNT(gm_grid_fields), f, p);
+    gm_members_collect(obj, "/times", gm_grid_fields, GM_COUNT(gm_grid_fields), f, p);
     double from = 0, to = 0, points = 0;
     int from_ok = 0, to_ok = 0, points_ok = 0;
     char b1[GM_DOUBLE_BUF_SIZE], b2[GM_DOUBLE_BUF_SIZE];
@@ -602,7 +564,7 @@ static void gm_parse_grid(const cJSON *obj, gm_input *in, gm_problem *p)
     if (f[GRID_POINTS] == NULL) {
         gm_missing(p, "/times/points", "an integer from 1 to 100000 (the number of times)");
     } else if (gm_json_number(f[GRID_POINTS], "/times/points", "an integer from 1 to 100000", p,
-                         &points)) {
+                              &points)) {
         if (points != floor(points) || points < 1 || points > GM_MAX_TIMES)
             gm_problem_add(p, GM_PROBLEM_VALUE, "/times/points",
                            "must be an integer from 1 to %d, got %s", GM_MAX_TIMES,
@@ -639,8 +601,7 @@ static void gm_parse_grid(const cJSON *obj, gm_input *in, gm_problem *p)
         double last = (double)(n - 1);
         if (spacing == 0) {
             /* api/loggrid.h: decades exact */
-            for (size_t j = 1; j + 1 < n; j++)
-                in->times[j] = gm_log_grid_point(from, to, j, n - 1);
+            gm_log_grid_fill(from, to, n - 1, in->times);
         } else {
             for (size_t j = 1; j + 1 < n; j++)
                 in->times[j] = from + (to - from) * ((double)j / last);
@@ -683,9 +644,15 @@ static void gm_parse_times(const cJSON *item, gm_input *in, gm_problem *p)
     cJSON_ArrayForEach (el, item) {
         char ptr[GM_PTR_SIZE];
         double t;
+        if (cJSON_IsNumber(el) && el->valuedouble >= 0 && isfinite(el->valuedouble)) {
+            if (store) /* the common case: no pointer text to format */
+                in->times[j] = el->valuedouble;
+            j++;
+            continue;
+        }
         snprintf(ptr, sizeof ptr, "/times/%zu", j);
-        if (gm_json_number(el, ptr, "a number >= 0 (a time)", p, &t) && gm_check_nonnegative(t, ptr, p)
-            && store)
+        if (gm_json_number(el, ptr, "a number >= 0 (a time)", p, &t) &&
+            gm_check_nonnegative(t, ptr, p) && store)
             in->times[j] = t;
         j++;
     }
@@ -770,11 +737,16 @@ static void gm_core_error(const gm_error *err, gm_problem *p)
 static unsigned gm_wants(gm_endpoint endpoint, int has_times)
 {
     switch (endpoint) {
-    case GM_ENDPOINT_TEMPERATURES: return has_times ? GM_WANT_TEMPERATURE_SERIES : 0;
-    case GM_ENDPOINT_DIFFUSION: return has_times ? GM_WANT_DIFFUSION_SERIES : 0;
-    case GM_ENDPOINT_MSD: return GM_WANT_MSD;
-    case GM_ENDPOINT_SIMULATE: return GM_WANT_MSD; /* the theory beside the simulation */
-    default: return 0; /* a sweep parses each point as one of the three */
+    case GM_ENDPOINT_TEMPERATURES:
+        return has_times ? GM_WANT_TEMPERATURE_SERIES : 0;
+    case GM_ENDPOINT_DIFFUSION:
+        return has_times ? GM_WANT_DIFFUSION_SERIES : 0;
+    case GM_ENDPOINT_MSD:
+        return GM_WANT_MSD;
+    case GM_ENDPOINT_SIMULATE:
+        return GM_WANT_MSD; /* the theory beside the simulation */
+    default:
+        return 0; /* a sweep parses each point as one of the three */
     }
 }
 
@@ -782,11 +754,16 @@ static unsigned gm_wants(gm_endpoint endpoint, int has_times)
 static size_t gm_values_per_time(gm_endpoint endpoint, const gm_mixture *mix)
 {
     switch (endpoint) {
-    case GM_ENDPOINT_TEMPERATURES: return 1 + mix->n + mix->n_rotating;
-    case GM_ENDPOINT_DIFFUSION: return 1 + 2 * mix->n;
-    case GM_ENDPOINT_MSD: return 2 + mix->n;
-    case GM_ENDPOINT_SIMULATE: return 2 + 9 * mix->n; /* + 8 simulated series each */
-    default: return 1;
+    case GM_ENDPOINT_TEMPERATURES:
+        return 1 + mix->n + mix->n_rotating;
+    case GM_ENDPOINT_DIFFUSION:
+        return 1 + 2 * mix->n;
+    case GM_ENDPOINT_MSD:
+        return 2 + mix->n;
+    case GM_ENDPOINT_SIMULATE:
+        return 2 + 9 * mix->n; /* + 8 simulated series each */
+    default:
+        return 1;
     }
 }
 
@@ -811,8 +788,7 @@ static void gm_build(gm_request *req, gm_input *in, const gm_api_options *opts, 
         const gm_species_in *sp = &in->species[k];
         gm_species_name(in, k, req->names + k * (GM_API_NAME_MAX + 1), GM_API_NAME_MAX + 1);
         if (gm_mixture_set_species(s->mix, k, sp->mass, sp->diameter, sp->density, sp->inertia,
-                                   &err)
-            != GM_OK) {
+                                   &err) != GM_OK) {
             if (err.species < 0)
                 err.species = (int)k;
             gm_core_error(&err, p);
@@ -824,8 +800,8 @@ static void gm_build(gm_request *req, gm_input *in, const gm_api_options *opts, 
     }
     for (size_t e = 0; e < in->n_pairs; e++) {
         const gm_pair_in *pr = &in->pairs[e];
-        if (gm_mixture_set_pair_restitution(s->mix, pr->k, pr->i, pr->eps, pr->beta, &err)
-            != GM_OK) {
+        if (gm_mixture_set_pair_restitution(s->mix, pr->k, pr->i, pr->eps, pr->beta, &err) !=
+            GM_OK) {
             char ptr[GM_PTR_SIZE];
             snprintf(ptr, sizeof ptr, "/restitution/pairs/%zu", pr->index);
             gm_problem_add(p, GM_PROBLEM_VALUE, ptr, "%s", err.message);
@@ -920,8 +896,8 @@ cJSON *gm_request_read_json(const char *body, size_t length, gm_problem *p)
     cJSON *root = cJSON_ParseWithLengthOpts(body, length, &end, 0);
     size_t at = end != NULL && end >= body ? (size_t)(end - body) : 0;
     if (root != NULL) {
-        while (at < length
-               && (body[at] == ' ' || body[at] == '\t' || body[at] == '\n' || body[at] == '\r'))
+        while (at < length &&
+               (body[at] == ' ' || body[at] == '\t' || body[at] == '\n' || body[at] == '\r'))
             at++;
         if (at == length)
             return root;
@@ -972,7 +948,7 @@ int gm_request_from_json(gm_request *req, gm_endpoint endpoint, const cJSON *roo
     memset(&in, 0, sizeof in);
     size_t dropped = 0;
     const cJSON *f[GM_COUNT(gm_top_fields)];
-    gm_collect(root, "", gm_top_fields, GM_COUNT(gm_top_fields), f, prob);
+    gm_members_collect(root, "", gm_top_fields, GM_COUNT(gm_top_fields), f, prob);
     gm_parse_species(f[TOP_SPECIES], &in, prob);
     gm_parse_restitution(f[TOP_RESTITUTION], &in, prob);
     in.pair_correlation = gm_enum(f[TOP_PAIR], "/pair_correlation", gm_g2_names, 2, GM_G2_PY, prob);
@@ -993,8 +969,7 @@ int gm_request_from_json(gm_request *req, gm_endpoint endpoint, const cJSON *roo
                        GM_MODEL_PAPER, prob);
     gm_check_start(&in, req, &dropped, prob);
     req->has_times = in.times_item != NULL;
-    if (in.times_item == NULL
-        && (endpoint == GM_ENDPOINT_MSD || endpoint == GM_ENDPOINT_SIMULATE))
+    if (in.times_item == NULL && (endpoint == GM_ENDPOINT_MSD || endpoint == GM_ENDPOINT_SIMULATE))
         gm_missing(prob, "/times",
                    endpoint == GM_ENDPOINT_MSD
                        ? "/v1/msd needs a time grid: an array of times >= 0 or an object "

@@ -19,9 +19,8 @@
 #include "numwriter.h"
 #include "render.h"
 #include "request.h"
-#include "run.h"
-
-static const char gm_type_json[] = "application/json";
+#include "members.h"
+#include "pipeline.h"
 
 static const char *const gm_sim_fields[] = {"particles", "replicas", "seed"};
 #define GM_N_SIM_FIELDS (sizeof gm_sim_fields / sizeof gm_sim_fields[0])
@@ -79,23 +78,8 @@ int gm_simulate_parse_options(const cJSON *item, gm_simulate_options *out, gm_pr
                        "must be an object {\"particles\", \"replicas\", \"seed\"}");
         return 0;
     }
-    const cJSON *f[GM_N_SIM_FIELDS] = {NULL, NULL, NULL};
-    int ok = 1;
-    const cJSON *m;
-    cJSON_ArrayForEach (m, item) {
-        size_t i = 0;
-        while (i < GM_N_SIM_FIELDS && strcmp(m->string, gm_sim_fields[i]) != 0)
-            i++;
-        if (i < GM_N_SIM_FIELDS) {
-            f[i] = m;
-            continue;
-        }
-        size_t len = strlen(m->string), shown = gm_utf8_prefix(m->string, len, 48);
-        gm_problem_add_key(p, GM_PROBLEM_SHAPE, "/simulation", m->string,
-                           "unknown field \"%.*s\"%s; allowed: particles, replicas, seed",
-                           (int)shown, m->string, shown < len ? "..." : "");
-        ok = 0;
-    }
+    const cJSON *f[GM_N_SIM_FIELDS];
+    int ok = gm_members_collect(item, "/simulation", gm_sim_fields, GM_N_SIM_FIELDS, f, p) == 0;
     double particles = (double)out->particles, replicas = (double)out->replicas,
            seed = (double)out->seed;
     ok &= gm_sim_integer(f[0], "particles", GM_DSMC_MIN_PARTICLES, GM_DSMC_MAX_PARTICLES,
@@ -334,8 +318,7 @@ fail:
 }
 
 int gm_simulate_solve(cJSON *root, const gm_api_options *opts, const gm_api_hint *hint,
-                      gm_request *req, gm_simulate_options *so, gm_dsmc_result *res,
-                      gm_problem *p)
+                      gm_request *req, gm_simulate_options *so, gm_dsmc_result *res, gm_problem *p)
 {
     memset(res, 0, sizeof *res);
     if (gm_simulate_prepare(root, opts, hint, req, so, p) != 0)

@@ -13,7 +13,7 @@
 #include "cooling.h"
 #include "cooling_quad.h"
 #include "limits.h"
-#include "scene.h" /* gm_clock_seconds */
+#include "clock.h"
 
 /* Largest change of any ln T in one step: a factor e^4 = 55.  It keeps a far
  * guess from jumping into overflow; ratios of 1e30 still need only ~20 steps. */
@@ -696,9 +696,10 @@ static int solve_by_homotopy(gm_hcs_workspace *w, path_fn path, double deadline,
 {
     const gm_mixture *target = w->mix;
     size_t m = w->m;
-    double *x_cur = calloc(3 * m + 1, sizeof *x_cur), *x_old = x_cur + m, *x_try = x_old + m;
+    double *x_cur = calloc(3 * m + 1, sizeof *x_cur);
     if (x_cur == NULL)
         return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the HCS continuation");
+    double *x_old = x_cur + m, *x_try = x_old + m; /* no arithmetic on NULL */
     int status = GM_ENOCONV;
     double s = 0, s_old = -1, ds = 0.125;
     gm_mixture *stage = path(target, 0.0);

@@ -121,8 +121,8 @@ static void test_transverse_force(void **state)
      * v <|u| u> = (4/3) <|c|> v (1 + v^2 m / (10 T)): the paper's first
      * Sonine friction, the same MC */
     double alpha = mix->alpha[1 * 2 + 0];
-    double want_x = -M_PI / 2 * (alpha + eta) / mk * (4.0 / 3.0) * sqrt(8 / M_PI) * 0.3 *
-                    (1 + 0.09 / 10);
+    double want_x =
+        -M_PI / 2 * (alpha + eta) / mk * (4.0 / 3.0) * sqrt(8 / M_PI) * 0.3 * (1 + 0.09 / 10);
     print_message("friction:   MC %.5g +- %.2g, formula %.5g\n", mc.dv[0], mc.dv_err[0], want_x);
     assert_true(fabs(mc.dv[0] - want_x) < 5 * mc.dv_err[0] + 2e-3 * fabs(want_x));
 

@@ -3,7 +3,7 @@
  * origin list, request ids, the connection accounting of the soft limits,
  * the compute pool's bound, and the option parser.
  *
- * The server is not a library, so its files are compiled in here. */
+ * They link the server library (libgmserver.a), as granmixd does. */
 /* clang-format off: cmocka needs these first, in this order */
 #include <stdarg.h>
 #include <stddef.h>
@@ -20,14 +20,14 @@
 
 #include "api/budget.h"
 #include "api/buf.h"
-#include "server/body.c"
-#include "server/compute.c"
-#include "server/config.c"
-#include "server/conns.c"
-#include "server/cors.c"
-#include "server/headers.c"
-#include "server/hosts.c"
-#include "server/reqid.c"
+#include "server/body.h"
+#include "server/compute.h"
+#include "server/config.h"
+#include "server/conns.h"
+#include "server/cors.h"
+#include "server/headers.h"
+#include "server/hosts.h"
+#include "server/reqid.h"
 
 static void test_accept(void **state)
 {
@@ -87,18 +87,29 @@ static void test_hosts(void **state)
     memset(&h, 0, sizeof h);
     const char *why = NULL;
     /* Loopback, with and without a port; no Host at all (HTTP/1.0). */
-    const char *yes[] = {NULL,          "localhost",        "LOCALHOST:8080", "localhost.",
-                         "127.0.0.1",   "127.0.0.1:80",     "127.9.8.7:65535", "[::1]",
-                         "[::1]:8080",  "app.localhost:1",  "[::ffff:127.0.0.1]:9"};
+    const char *yes[] = {NULL,         "localhost",       "LOCALHOST:8080",      "localhost.",
+                         "127.0.0.1",  "127.0.0.1:80",    "127.9.8.7:65535",     "[::1]",
+                         "[::1]:8080", "app.localhost:1", "[::ffff:127.0.0.1]:9"};
     for (size_t i = 0; i < sizeof yes / sizeof yes[0]; i++)
         assert_true(gm_hosts_allowed(&h, yes[i]));
     /* Anything else, and malformed values. */
-    const char *no[] = {"evil.example",      "evil.example:8080", "localhost.evil.example",
-                        "128.0.0.1",         "10.0.0.1",          "[::2]",
-                        "",                  ":8080",             "localhost:",
-                        "localhost:65536",   "localhost:8o80",    "[::1",
-                        "[::1]x",            "local host",        "localhost\r\nX: y",
-                        "127.0.0.1.evil.example", "0x7f000001"};
+    const char *no[] = {"evil.example",
+                        "evil.example:8080",
+                        "localhost.evil.example",
+                        "128.0.0.1",
+                        "10.0.0.1",
+                        "[::2]",
+                        "",
+                        ":8080",
+                        "localhost:",
+                        "localhost:65536",
+                        "localhost:8o80",
+                        "[::1",
+                        "[::1]x",
+                        "local host",
+                        "localhost\r\nX: y",
+                        "127.0.0.1.evil.example",
+                        "0x7f000001"};
     for (size_t i = 0; i < sizeof no / sizeof no[0]; i++) {
         if (gm_hosts_allowed(&h, no[i]))
             fail_msg("allowed: %s", no[i]);
