@@ -22,6 +22,7 @@
 #include "api/buf.h"
 #include "api/handle.h"
 #include "api/shard.h"
+#include "api/simulate_progress.h"
 #include "api/sweep.h"
 #include "core/dsmc.h"
 
@@ -244,25 +245,15 @@ static int gm_print_reply(const gm_api_reply *reply)
     return reply->status == 200 ? GM_EXIT_OK : GM_EXIT_PROBLEM;
 }
 
-/* Progress of a simulation on stderr: a line rewritten in place on a
- * terminal, otherwise one line every ten seconds; nothing for runs that end
- * within a couple of seconds. */
+/* Progress of a simulation on stderr (api/simulate_progress.h says when). */
 static int gm_simulate_progress(void *ctx, const gm_dsmc_progress *pr)
 {
-    double *last = ctx;
-    int tty = isatty(STDERR_FILENO);
-    if (pr->seconds < 2 || (!tty && pr->seconds - *last < 10))
-        return 0;
-    *last = pr->seconds;
-    double done =
-        pr->estimated_collisions > 0 ? (double)pr->collisions / pr->estimated_collisions : 0;
-    fprintf(stderr,
-            "%sgranmix simulate: %zu/%zu replicas done, %.3g collisions (~%.0f%% of the "
-            "estimate), %.3g collisions/s on %zu threads, %.0f s%s",
-            tty ? "\r" : "", pr->replicas_done, pr->replicas, (double)pr->collisions,
-            100 * fmin(done, 1), (double)pr->collisions / pr->seconds, pr->threads, pr->seconds,
-            tty ? "\033[K" : "\n");
-    fflush(stderr);
+    char line[256];
+    if (gm_simulate_progress_line(line, sizeof line, ctx, "granmix simulate", "replicas", pr,
+                                  isatty(STDERR_FILENO))) {
+        fputs(line, stderr);
+        fflush(stderr);
+    }
     return 0;
 }
 

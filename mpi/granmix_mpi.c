@@ -37,6 +37,7 @@
 #include <unistd.h>
 
 #include "api/handle.h"
+#include "api/simulate_progress.h"
 #include "core/dsmc.h"
 #include "core/status.h"
 
@@ -174,20 +175,12 @@ static int gm_mpi_run(void *ctx, const gm_dsmc_params *p, gm_dsmc_result *res, g
 /* Progress of rank 0's block on stderr, as granmix simulate writes it. */
 static int gm_mpi_progress(void *ctx, const gm_dsmc_progress *pr)
 {
-    double *last = ctx;
-    int tty = isatty(STDERR_FILENO);
-    if (pr->seconds < 2 || (!tty && pr->seconds - *last < 10))
-        return 0;
-    *last = pr->seconds;
-    double done =
-        pr->estimated_collisions > 0 ? (double)pr->collisions / pr->estimated_collisions : 0;
-    fprintf(stderr,
-            "%sgranmix-mpi simulate: rank 0: %zu/%zu of its replicas done, %.3g collisions "
-            "(~%.0f%% of the estimate), %.3g collisions/s on %zu threads, %.0f s%s",
-            tty ? "\r" : "", pr->replicas_done, pr->replicas, (double)pr->collisions,
-            100 * fmin(done, 1), (double)pr->collisions / pr->seconds, pr->threads, pr->seconds,
-            tty ? "\033[K" : "\n");
-    fflush(stderr);
+    char line[256];
+    if (gm_simulate_progress_line(line, sizeof line, ctx, "granmix-mpi simulate: rank 0",
+                                  "of its replicas", pr, isatty(STDERR_FILENO))) {
+        fputs(line, stderr);
+        fflush(stderr);
+    }
     return 0;
 }
 

@@ -29,6 +29,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from mpmath import mp, mpf  # noqa: E402
 
 import reference as R  # noqa: E402
+from cases import fl  # noqa: E402  (mpf/None -> JSON float/None)
 
 T0 = time.time()
 SEED = 13
@@ -39,13 +40,6 @@ def log(msg):
     sys.stderr.flush()
 
 
-def fl(x):
-    if x is None:
-        return None
-    v = float(x)
-    if not math.isfinite(v):
-        raise ValueError("non-finite reference value")
-    return v
 
 
 def g(v):
