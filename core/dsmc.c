@@ -1216,34 +1216,44 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
     return status;
 }
 
+/* The upkeep between two bursts of either majorant: a due rescan, a table
+ * rebuilt at the new rate, the clock armed towards t.  Bounds change only
+ * here, so that a candidate's class and its acceptance use the same
+ * majorant.  Returns 0 when nothing moves relative to anything (free
+ * flight to t), 1 when a burst may run. */
+static int between_bursts(gm_dsmc_replica *rep, double t)
+{
+    if (rep->since_rescan >= rep->rescan_every) {
+        clock_fold(rep);
+        rep->since_rescan = 0;
+        rescan(rep);
+    }
+    if (rep->dirty) {
+        clock_fold(rep); /* the candidates so far at the old rate */
+        rebuild(rep);
+        rep->inv_rate = 1.0 / rep->rate;
+    }
+    if (!(rep->rate > 0)) {
+        rep->time = rep->t0 = t; /* nothing moves relative to anything: free flight */
+        rep->E = 0;
+        return 0;
+    }
+    if (!rep->armed) {
+        double x = rep->rate * (t - rep->t0);
+        rep->capped = !(x <= GM_DSMC_CLOCK_CAP);
+        rep->thr = rep->capped ? GM_DSMC_CLOCK_CAP : x;
+        rep->armed = 1;
+    }
+    return 1;
+}
+
 /* The species majorant: pairs uniform within a class, bound vmax_k + vmax_i. */
 static int advance_species(gm_dsmc_replica *rep, double t, uint64_t max_candidates)
 {
     uint64_t done = 0;
     while (done < max_candidates) {
-        /* bounds change only here, between bursts, so that a candidate's
-         * class and its acceptance use the same majorant */
-        if (rep->since_rescan >= rep->rescan_every) {
-            clock_fold(rep);
-            rep->since_rescan = 0;
-            rescan(rep);
-        }
-        if (rep->dirty) {
-            clock_fold(rep); /* the candidates so far at the old rate */
-            rebuild(rep);
-            rep->inv_rate = 1.0 / rep->rate;
-        }
-        if (!(rep->rate > 0)) {
-            rep->time = rep->t0 = t; /* nothing moves relative to anything: free flight */
-            rep->E = 0;
+        if (!between_bursts(rep, t))
             return 0;
-        }
-        if (!rep->armed) {
-            double x = rep->rate * (t - rep->t0);
-            rep->capped = !(x <= GM_DSMC_CLOCK_CAP);
-            rep->thr = rep->capped ? GM_DSMC_CLOCK_CAP : x;
-            rep->armed = 1;
-        }
         if (species_burst(rep, t, max_candidates - done, &done) == 0)
             return 0;
     }
@@ -1384,27 +1394,8 @@ static int advance_binned(gm_dsmc_replica *rep, double t, uint64_t max_candidate
 {
     uint64_t done = 0;
     while (done < max_candidates) {
-        if (rep->since_rescan >= rep->rescan_every) {
-            clock_fold(rep);
-            rep->since_rescan = 0;
-            rescan(rep);
-        }
-        if (rep->dirty) {
-            clock_fold(rep); /* the candidates so far at the old rate */
-            rebuild(rep);
-            rep->inv_rate = 1.0 / rep->rate;
-        }
-        if (!(rep->rate > 0)) {
-            rep->time = rep->t0 = t; /* nothing moves relative to anything: free flight */
-            rep->E = 0;
+        if (!between_bursts(rep, t))
             return 0;
-        }
-        if (!rep->armed) {
-            double x = rep->rate * (t - rep->t0);
-            rep->capped = !(x <= GM_DSMC_CLOCK_CAP);
-            rep->thr = rep->capped ? GM_DSMC_CLOCK_CAP : x;
-            rep->armed = 1;
-        }
         if (binned_burst(rep, t, max_candidates - done, &done) == 0)
             return 0;
     }
