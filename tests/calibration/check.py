@@ -14,7 +14,6 @@ fail (F = 0.93 by default; docs/theory.md states the share reached), and also
 when any species lacks an estimate.  Every answer's meta.model must also
 be well formed (value and uncertainty finite and >= 0).
 Ends with "N passed, M failed"."""
-import json
 import os
 import sys
 
@@ -23,6 +22,9 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(ROOT, "tools"))
 import calibration_build as CB  # noqa: E402
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "lib"))
+from tally import Tally  # noqa: E402
+
 args = [a for a in sys.argv[1:] if not a.startswith("--")]
 BIN = args[0] if args else os.path.join(ROOT, "bin")
 HELD = args[1] if len(args) > 1 else os.path.join(ROOT, "data", "calibration", "heldout.jsonl")
@@ -30,16 +32,8 @@ MIN_FRACTION = 0.93
 if "--min-fraction" in sys.argv:
     MIN_FRACTION = float(sys.argv[sys.argv.index("--min-fraction") + 1])
 
-passed = failed = 0
-
-
-def check(name, cond, detail=""):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL %s%s" % (name, ": " + detail if detail else ""))
+TALLY = Tally(show_ok=False)
+check = TALLY.check
 
 
 rows = CB.collect(BIN, HELD)
@@ -74,5 +68,4 @@ print("bracketed: %d of %d checks (%.1f %%) on %d held-out species" % (good, tot
 check("at least %.0f %% of the held-out deviations bracketed" % (100 * MIN_FRACTION),
       fraction >= MIN_FRACTION, "%.3f" % fraction)
 check("held-out simulations read", len(rows) >= 50, str(len(rows)))
-print("%d passed, %d failed" % (passed, failed))
-sys.exit(1 if failed else 0)
+TALLY.finish()

@@ -24,19 +24,13 @@ import re
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "lib"))
+from tally import Tally  # noqa: E402
+
 readme, root, bindir, port = sys.argv[1:5]
 text = open(readme, encoding='utf-8').read()
-passed = failed = 0
-
-
-def check(name, ok, why=''):
-    global passed, failed
-    if ok:
-        passed += 1
-        print('ok - ' + name)
-    else:
-        failed += 1
-        print('not ok - ' + name + (': ' + why if why else ''))
+TALLY = Tally(ok="ok - ", fail="not ok - ")
+check = TALLY.check
 
 
 # Indented blocks: runs of lines indented by 4 spaces (blank lines inside).
@@ -125,5 +119,4 @@ if m:
     check('prose: ξ = %s' % m.group(3), same(m.group(3), d['cooling_rate']))
     check('prose: τ0 = %s' % m.group(4), same(m.group(4), d['tau0']))
 
-print('%d passed, %d failed' % (passed, failed))
-sys.exit(1 if failed else 0)
+TALLY.finish()

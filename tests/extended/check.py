@@ -20,30 +20,22 @@ its symmetry about u, which the agreement therefore checks.  Ends with "N passed
 import json
 import math
 import os
-import subprocess
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "lib"))
+from tally import Tally, granmix  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from extended_ref import (extended_taus, msd_hcs, pair_consts, pair_tables,  # noqa: E402
                           sonine2_factor)
 
 BIN = os.path.join(sys.argv[1] if len(sys.argv) > 1 else "bin", "granmix")
-passed = failed = 0
-
-
-def check(name, cond, detail=""):
-    global passed, failed
-    if cond:
-        passed += 1
-        print("ok   " + name)
-    else:
-        failed += 1
-        print("FAIL %s%s" % (name, ": " + detail if detail else ""))
+TALLY = Tally()
+check = TALLY.check
 
 
 def run(endpoint, req):
-    p = subprocess.run([BIN, endpoint], input=json.dumps(req), capture_output=True, text=True)
-    return p.returncode, p.stdout
+    return granmix(BIN, [endpoint], req)
 
 
 def paper_tau_v(req, sk):
@@ -152,5 +144,4 @@ for name, base in SAME.items():
     check("%s: the paper's memory at the extended temperatures times the second-Sonine factor "
           "(worst %.1e)" % (name, worst), worst < 1e-9, "%.3g" % worst)
 
-print("%d passed, %d failed" % (passed, failed))
-sys.exit(1 if failed else 0)
+TALLY.finish()

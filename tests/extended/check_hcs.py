@@ -23,30 +23,22 @@ import itertools
 import json
 import math
 import os
-import subprocess
 import sys
 
 import mpmath
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "lib"))
+from tally import Tally, granmix  # noqa: E402
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 BIN = os.path.join(sys.argv[1] if len(sys.argv) > 1 else "bin", "granmix")
-passed = failed = 0
-
-
-def check(name, cond, detail=""):
-    global passed, failed
-    if cond:
-        passed += 1
-        print("ok   " + name)
-    else:
-        failed += 1
-        print("FAIL %s%s" % (name, ": " + detail if detail else ""))
+TALLY = Tally()
+check = TALLY.check
 
 
 def run(endpoint, req):
-    p = subprocess.run([BIN, endpoint], input=json.dumps(req), capture_output=True, text=True)
-    return p.returncode, p.stdout
+    return granmix(BIN, [endpoint], req)
 
 
 def half_rule(n):
@@ -334,5 +326,4 @@ for name, entry in golden.items():
             diff.append(f)
     check("paper model unchanged: %s" % name, rc == 0 and not diff, "; ".join(diff[:3]))
 
-print("%d passed, %d failed" % (passed, failed))
-sys.exit(1 if failed else 0)
+TALLY.finish()

@@ -16,7 +16,6 @@ Ends with "N passed, M failed"."""
 import json
 import math
 import os
-import subprocess
 import sys
 
 import numpy as np
@@ -29,23 +28,16 @@ sys.path.insert(0, os.path.join(here, "..", "ref"))
 from extended_ref import extended_taus, sonine2_factor  # noqa: E402
 import reference as R  # noqa: E402
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "lib"))
+from tally import Tally, granmix  # noqa: E402
+
 BIN = os.path.join(sys.argv[1] if len(sys.argv) > 1 else "bin", "granmix")
-passed = failed = 0
-
-
-def check(name, cond, detail=""):
-    global passed, failed
-    if cond:
-        passed += 1
-        print("ok   " + name)
-    else:
-        failed += 1
-        print("FAIL %s%s" % (name, ": " + detail if detail else ""))
+TALLY = Tally()
+check = TALLY.check
 
 
 def run(endpoint, req):
-    p = subprocess.run([BIN, endpoint], input=json.dumps(req), capture_output=True, text=True)
-    return p.returncode, p.stdout
+    return granmix(BIN, [endpoint], req)
 
 
 def independent(req, times):
@@ -202,5 +194,4 @@ worst = max(abs(a["msd"][j] / b["msd"][j] - 1) for a, b in zip(gd["species"], h[
 check("started at the HCS, the given path gives the HCS answer (worst %.1e)" % worst, worst < 1e-9,
       "%.3g" % worst)
 
-print("%d passed, %d failed" % (passed, failed))
-sys.exit(1 if failed else 0)
+TALLY.finish()

@@ -9,26 +9,18 @@ Ends with "N passed, M failed"; exits non-zero on any failure."""
 import copy
 import json
 import os
-import subprocess
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "lib"))
+from tally import Tally, granmix  # noqa: E402
+
 BIN = os.path.join(sys.argv[1] if len(sys.argv) > 1 else "bin", "granmix")
-passed = failed = 0
-
-
-def check(name, cond, detail=""):
-    global passed, failed
-    if cond:
-        passed += 1
-        print("ok   " + name)
-    else:
-        failed += 1
-        print("FAIL %s%s" % (name, ": " + detail if detail else ""))
+TALLY = Tally()
+check = TALLY.check
 
 
 def run(args, req):
-    p = subprocess.run([BIN] + args, input=json.dumps(req), capture_output=True, text=True)
-    return p.returncode, p.stdout
+    return granmix(BIN, args, req)
 
 
 BASE = {"species": [{"name": "glass", "mass": 1, "diameter": 1, "density": 0.02},
@@ -145,5 +137,4 @@ refused("pairs not an array", {"species": [0, 1]}, "/restitution/pairs", ["an ar
 refused("a species member of the wrong type", [{"species": [0, True], "normal": 0.5}],
         "/restitution/pairs/0/species/1", ["name", "index"], 400)
 
-print("%d passed, %d failed" % (passed, failed))
-sys.exit(1 if failed else 0)
+TALLY.finish()
