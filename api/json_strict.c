@@ -426,6 +426,26 @@ static cJSON *gm_new_container(gm_checker *c, int object)
     return item;
 }
 
+/* After an object's member or an array's element: a ',' (another one
+ * follows: 1), the closing byte (0), or anything else, which fails naming
+ * what was found (-1). */
+static int gm_after_member(gm_checker *c, char close, const char *container)
+{
+    gm_skip_ws(c);
+    if (c->pos < c->n && c->s[c->pos] == ',') {
+        c->pos++;
+        return 1;
+    }
+    if (c->pos < c->n && c->s[c->pos] == close) {
+        c->pos++;
+        return 0;
+    }
+    char what[24];
+    gm_describe_byte(c, what, sizeof what);
+    gm_check_fail(c, c->pos, "expected ',' or '%c' in %s, got %s", close, container, what);
+    return -1;
+}
+
 static void gm_check_object(gm_checker *c, int depth, cJSON *obj)
 {
     size_t first_key = c->n_keys, arena_mark = c->arena_len;
@@ -483,19 +503,11 @@ static void gm_check_object(gm_checker *c, int depth, cJSON *obj)
             if (c->status != GM_JSON_OK)
                 return;
         }
-        gm_skip_ws(c);
-        if (c->pos < c->n && c->s[c->pos] == ',') {
-            c->pos++;
-            continue;
-        }
-        if (c->pos < c->n && c->s[c->pos] == '}') {
-            c->pos++;
+        int more = gm_after_member(c, '}', "an object");
+        if (more < 0)
+            return;
+        if (more == 0)
             break;
-        }
-        char what[24];
-        gm_describe_byte(c, what, sizeof what);
-        gm_check_fail(c, c->pos, "expected ',' or '}' in an object, got %s", what);
-        return;
     }
     gm_check_duplicates(c, first_key);
     c->n_keys = first_key;
@@ -599,19 +611,8 @@ static void gm_check_array(gm_checker *c, int depth, cJSON *arr)
             return;
         }
         gm_attach(c, arr, NULL, item);
-        gm_skip_ws(c);
-        if (c->pos < c->n && c->s[c->pos] == ',') {
-            c->pos++;
-            continue;
-        }
-        if (c->pos < c->n && c->s[c->pos] == ']') {
-            c->pos++;
+        if (gm_after_member(c, ']', "an array") <= 0)
             return;
-        }
-        char what[24];
-        gm_describe_byte(c, what, sizeof what);
-        gm_check_fail(c, c->pos, "expected ',' or ']' in an array, got %s", what);
-        return;
     }
 }
 
