@@ -198,9 +198,11 @@ typedef struct gm_dsmc_class {
 
 /* What a candidate of the species majorant reads of its sub-class (a
  * species pair and a speed level of each side), packed in one small
- * record: the alias table's entry (prob, alias: Walker's method, one
- * uniform picks a sub-class in proportion to its majorant rate), the
- * bound U_a + U_b, the two blocks, the species pair (cls); for a pair
+ * record: the alias table's entry (cut, alias: Walker's method, one
+ * uniform picks a sub-class in proportion to its majorant rate; see
+ * sub_of32), the bound U_a + U_b times 2^-32 (vsum32, so that a 32-bit
+ * uniform's integer times it is the uniform times the bound), the two
+ * blocks, the species pair (cls); for a pair
  * within one block the second draw is among n - 1 and skips the first
  * (adj = 1).  thr_a, thr_b: the squared speed up to which a particle of
  * the side's block, after a collision, needs neither a new vmax nor a move
@@ -209,7 +211,8 @@ typedef struct gm_dsmc_class {
  * fixed until the table is rebuilt, so one comparison a side replaces the
  * per-species look-ups of raise_vmax and settle_level. */
 typedef struct gm_dsmc_hot {
-    double prob, vsum;
+    uint64_t cut;
+    double vsum32;
     uint32_t base_a, n_a, base_b, n_b, adj, alias, cls, pad;
     double thr_a, thr_b;
 } gm_dsmc_hot;
@@ -245,6 +248,7 @@ struct gm_dsmc_replica {
     double *cum;      /* cumulative majorant rates of the classes */
     double *vsum;     /* per class: vmax_k + vmax_i (the species majorant's bound) */
     gm_dsmc_hot *hot; /* per sub-class: what the species loop reads */
+    double *aprob;    /* per sub-class: its alias cell's own share (Vose) */
     size_t n_sub;     /* sub-classes in hot */
     double *vslow;    /* per species: the slow block's speed bound (0: none) */
     size_t *nslow;    /* per species: particles in the slow block */
@@ -342,6 +346,7 @@ void gm_dsmc_replica_free(gm_dsmc_replica *rep)
     free(rep->v0);
     free(rep->cls);
     free(rep->hot);
+    free(rep->aprob);
     free(rep->vslow);
     free(rep->cum);
     free(rep->perm);
@@ -384,14 +389,16 @@ gm_dsmc_replica *gm_dsmc_replica_alloc_with(const gm_mixture *mix, const size_t 
     rep->cls = calloc(max_cls, sizeof *rep->cls);
     /* at most 4 sub-classes a class (slow/fast x slow/fast) */
     rep->hot = calloc(4 * max_cls, sizeof *rep->hot);
+    rep->aprob = calloc(4 * max_cls, sizeof *rep->aprob);
     /* vslow (double), nslow and cursor (size_t) */
     rep->vslow = calloc(3 * n, sizeof(double));
     rep->cum = calloc(2 * max_cls, sizeof *rep->cum);
     rep->v = calloc(total, sizeof *rep->v);
     rep->st = aligned_alloc(64, total * sizeof *rep->st);
     rep->v0 = calloc(total, sizeof *rep->v0);
-    if (rep->base == NULL || rep->cls == NULL || rep->hot == NULL || rep->vslow == NULL ||
-        rep->cum == NULL || rep->v == NULL || rep->st == NULL || rep->v0 == NULL) {
+    if (rep->base == NULL || rep->cls == NULL || rep->hot == NULL || rep->aprob == NULL ||
+        rep->vslow == NULL || rep->cum == NULL || rep->v == NULL || rep->st == NULL ||
+        rep->v0 == NULL) {
         gm_dsmc_replica_free(rep);
         return NULL;
     }
@@ -787,9 +794,9 @@ static void add_sub(gm_dsmc_replica *rep, size_t c, size_t ba, size_t na, double
     double pairs = same ? 0.5 * (double)na * (double)(na - 1) : (double)na * (double)nb;
     if (!(pairs > 0))
         return;
+    rep->aprob[rep->n_sub] = cl->per_pair * pairs * (Ua + Ub); /* the rate, until normalised */
     gm_dsmc_hot *h = &rep->hot[rep->n_sub++];
-    h->prob = cl->per_pair * pairs * (Ua + Ub); /* the rate, until normalised */
-    h->vsum = Ua + Ub;
+    h->vsum32 = (Ua + Ub) * 0x1p-32;
     h->base_a = (uint32_t)ba;
     h->n_a = (uint32_t)na;
     h->base_b = (uint32_t)bb;
@@ -828,21 +835,22 @@ static void rebuild_levels(gm_dsmc_replica *rep)
     }
     size_t m = rep->n_sub;
     gm_dsmc_hot *hot = rep->hot;
+    double *prob = rep->aprob;
     double sum = 0;
     for (size_t j = 0; j < m; j++)
-        sum += hot[j].prob;
+        sum += prob[j];
     rep->rate = sum;
     if (!(sum > 0))
         return;
     /* Vose: scaled shares q_j = m w_j / sum; small ones (< 1) are topped up
      * by large ones.  The two work lists live in the pad and alias fields. */
     for (size_t j = 0; j < m; j++) {
-        hot[j].prob *= (double)m / sum;
+        prob[j] *= (double)m / sum;
         hot[j].alias = (uint32_t)j;
     }
     size_t small = SIZE_MAX, large = SIZE_MAX; /* linked through pad */
     for (size_t j = m; j-- > 0;) {
-        size_t *list = hot[j].prob < 1.0 ? &small : &large;
+        size_t *list = prob[j] < 1.0 ? &small : &large;
         hot[j].pad = (uint32_t)(*list == SIZE_MAX ? UINT32_MAX : *list);
         *list = j;
     }
@@ -850,8 +858,8 @@ static void rebuild_levels(gm_dsmc_replica *rep)
         size_t s_ = small, l = large;
         small = hot[s_].pad == UINT32_MAX ? SIZE_MAX : hot[s_].pad;
         hot[s_].alias = (uint32_t)l;
-        hot[l].prob -= 1.0 - hot[s_].prob;
-        if (hot[l].prob < 1.0) { /* l moves to the small list */
+        prob[l] -= 1.0 - prob[s_];
+        if (prob[l] < 1.0) { /* l moves to the small list */
             large = hot[l].pad == UINT32_MAX ? SIZE_MAX : hot[l].pad;
             hot[l].pad = (uint32_t)(small == SIZE_MAX ? UINT32_MAX : small);
             small = l;
@@ -859,20 +867,39 @@ static void rebuild_levels(gm_dsmc_replica *rep)
     }
     /* what is left (1 up to rounding) takes its whole cell */
     for (; large != SIZE_MAX; large = hot[large].pad == UINT32_MAX ? SIZE_MAX : hot[large].pad)
-        hot[large].prob = 2.0;
+        prob[large] = 2.0;
     for (; small != SIZE_MAX; small = hot[small].pad == UINT32_MAX ? SIZE_MAX : hot[small].pad)
-        hot[small].prob = 2.0;
+        prob[small] = 2.0;
+    /* the cell's own share as an integer threshold for sub_of32 */
+    for (size_t j = 0; j < m; j++)
+        hot[j].cut = !(prob[j] > 0)   ? 0
+                     : prob[j] >= 1.0 ? (uint64_t)1 << 32
+                                      : (uint64_t)ceil(prob[j] * 0x1p32);
 }
 
 /* The sub-class of the species majorant that the uniform x in [0, 1)
  * picks (alias table of m = dm entries; 32-bit conversions, m < 2^31). */
-static inline uint32_t sub_of(const gm_dsmc_hot *hot, uint32_t m, double dm, double x)
+static inline uint32_t sub_of(const gm_dsmc_hot *hot, const double *prob, uint32_t m, double dm,
+                              double x)
 {
     double y = x * dm;
     uint32_t j = (uint32_t)(int32_t)y;
     j = j < m ? j : m - 1;
     /* without a branch: which of the two is taken is a coin toss */
-    uint32_t own = 0u - (uint32_t)(y - (double)(int32_t)j < hot[j].prob);
+    uint32_t own = 0u - (uint32_t)(y - (double)(int32_t)j < prob[j]);
+    return (j & own) | (hot[j].alias & ~own);
+}
+
+/* The same for the 32-bit uniform u 2^-32, in integers: y = u m is exact,
+ * its high 32 bits are the cell j and its low 32 bits the fraction within
+ * the cell times 2^32, so that "fraction < prob" is "low < ceil(prob
+ * 2^32)" (cut): the very decisions of sub_of at x = u 2^-32, without a
+ * conversion to or from floating point. */
+static inline uint32_t sub_of32(const gm_dsmc_hot *hot, uint32_t m, uint32_t u)
+{
+    uint64_t y = (uint64_t)u * m;
+    uint32_t j = (uint32_t)(y >> 32);
+    uint32_t own = 0u - (uint32_t)((uint64_t)(uint32_t)y < hot[j].cut);
     return (j & own) | (hot[j].alias & ~own);
 }
 
@@ -1099,7 +1126,7 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
             pa[q] = rep->next_a[q];
             pb[q] = rep->next_b[q];
         } else {
-            pc[q] = sub_of(hot, n_sub, dn_sub, gm_rng_uniform(&rng));
+            pc[q] = sub_of(hot, rep->aprob, n_sub, dn_sub, gm_rng_uniform(&rng));
             draw_pair(&rng, &hot[pc[q]], &pa[q], &pb[q]);
         }
     }
@@ -1128,14 +1155,12 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
             thr = capped ? GM_DSMC_CLOCK_CAP : x;
         }
         size_t cc = pc[slot], a = pa[slot], b = pb[slot];
-        double bound = hot[cc].vsum;
+        double bound = hot[cc].vsum32;
         uint64_t xs;
         /* a new candidate in its place, requested from memory now */
         {
             xs = gm_rng_next(&rng); /* new sub-class (high half), acceptance (low) */
-            size_t na, nb,
-                nc = n_sub == 1 ? 0
-                                : sub_of(hot, n_sub, dn_sub, gm_rng_unit32((uint32_t)(xs >> 32)));
+            size_t na, nb, nc = sub_of32(hot, n_sub, (uint32_t)(xs >> 32));
             draw_pair(&rng, &hot[nc], &na, &nb);
             __builtin_prefetch(v[na].c);
             __builtin_prefetch(v[nb].c);
@@ -1150,7 +1175,7 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
         const double *va = v[a].c, *vb = v[b].c;
         double u[3] = {va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]};
         double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-        bound *= gm_rng_unit32((uint32_t)xs);
+        bound *= (double)(uint32_t)xs; /* (U_a + U_b) times a 32-bit uniform */
         if (!(bound * bound < u2))
             continue; /* rejected: a pseudo-event of the majorant */
 
@@ -1531,7 +1556,7 @@ size_t gm_dsmc_replica_check(const gm_dsmc_replica *rep)
         const gm_dsmc_hot *h = &rep->hot[j];
         double ma = block_vmax(rep, h->base_a, h->n_a);
         double mb = block_vmax(rep, h->base_b, h->n_b + h->adj);
-        bad += ma + mb > h->vsum;
+        bad += ma + mb > h->vsum32 * 0x1p32;
     }
     return bad;
 }
