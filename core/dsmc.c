@@ -206,8 +206,8 @@ typedef struct gm_dsmc_class {
  * within one block the second draw is among n - 1 and skips the first
  * (adj = 1).  thr_a, thr_b: the squared speed up to which a particle of
  * the side's block, after a collision, needs neither a new vmax nor a move
- * to the fast block (min(vslow^2, vmax^2) for a slow block, vmax^2 for a
- * fast one, infinite for a tracer pair's host): the blocks and bounds stay
+ * to a faster block (min(c_l^2, vmax^2) for a block of bound c_l, vmax^2
+ * for the top one, infinite for a tracer pair's host): the blocks and bounds stay
  * fixed until the table is rebuilt, so one comparison a side replaces the
  * per-species look-ups of raise_vmax and settle_level. */
 typedef struct gm_dsmc_hot {
@@ -217,20 +217,25 @@ typedef struct gm_dsmc_hot {
     double thr_a, thr_b;
 } gm_dsmc_hot;
 
-/* The species majorant's two speed levels: species k's particles sit in
- * [base_k, base_k + nslow_k) (the slow block: speeds <= vslow_k, bound
- * vslow_k) and [base_k + nslow_k, base_k + N_k) (the fast block: bound
- * vmax_k).  The fast block is larger than the number of fast particles,
- * so that a particle that becomes fast swaps places with a slow one of the
- * fast block and the blocks (hence the majorant rates) stay as they are
- * until the next rescan. */
+/* The species majorant's speed levels: species k's particles sit in
+ * GM_DSMC_LEVELS blocks, block l in [start_l, start_(l+1)) with the speed
+ * bound c_l (c_0 < c_1 < ...; the top block's bound is vmax_k).  Every
+ * block above the lowest has more room than the particles of its speed
+ * class need, the slack filled with particles of the class below, so that
+ * a particle that becomes too fast for its block swaps places with one of
+ * those and the blocks (hence the majorant rates) stay as they are until
+ * the next rescan.  Three levels: 46-48 % of the candidates collide at
+ * 60 000 particles, against 37-38 % with two (bench/DSMC.md). */
+#ifndef GM_DSMC_LEVELS
+#define GM_DSMC_LEVELS 3
+#endif
 #define GM_DSMC_LEVEL_BINS 64
 #define GM_DSMC_SEARCH_TRIES 16
 /* The levels are re-sorted at every rescan, every RESCAN x N candidates
  * (measured at 60 000 particles: 1: 1259 instructions a collision, 2: 1216,
  * 4: 1220, 8: 1251 -- staler bounds cost candidates, rescans cost passes). */
 #ifndef GM_DSMC_LEVEL_RESCAN
-#define GM_DSMC_LEVEL_RESCAN 2
+#define GM_DSMC_LEVEL_RESCAN 3
 #endif
 
 struct gm_dsmc_replica {
@@ -250,10 +255,10 @@ struct gm_dsmc_replica {
     gm_dsmc_hot *hot; /* per sub-class: what the species loop reads */
     double *aprob;    /* per sub-class: its alias cell's own share (Vose) */
     size_t n_sub;     /* sub-classes in hot */
-    double *vslow;    /* per species: the slow block's speed bound (0: none) */
-    size_t *nslow;    /* per species: particles in the slow block */
-    size_t *cursor;   /* per species: where the search for a slow particle of
-                       * the fast block resumes (offset in the fast block) */
+    double *lv_c;     /* species k: lv_c[k (L-1) + l], the bound of block l < L-1 */
+    size_t *lv_start; /* species k: lv_start[k (L+1) + l], l = 0..L, block l's start */
+    size_t *lv_cur;   /* species k: lv_cur[k L + l], where the search of block l
+                       * for a slower particle resumes (offset in the block) */
     double rate;      /* total majorant rate */
     int dirty;        /* cum out of date */
     double time;
@@ -347,7 +352,7 @@ void gm_dsmc_replica_free(gm_dsmc_replica *rep)
     free(rep->cls);
     free(rep->hot);
     free(rep->aprob);
-    free(rep->vslow);
+    free(rep->lv_c);
     free(rep->cum);
     free(rep->perm);
     free(rep->bstart);
@@ -390,21 +395,21 @@ gm_dsmc_replica *gm_dsmc_replica_alloc_with(const gm_mixture *mix, const size_t 
     /* at most 4 sub-classes a class (slow/fast x slow/fast) */
     rep->hot = calloc(4 * max_cls, sizeof *rep->hot);
     rep->aprob = calloc(4 * max_cls, sizeof *rep->aprob);
-    /* vslow (double), nslow and cursor (size_t) */
-    rep->vslow = calloc(3 * n, sizeof(double));
+    /* lv_c (double), lv_start and lv_cur (size_t) */
+    rep->lv_c = calloc(n * (GM_DSMC_LEVELS - 1) + n * (2 * GM_DSMC_LEVELS + 1), sizeof(double));
     rep->cum = calloc(2 * max_cls, sizeof *rep->cum);
     rep->v = calloc(total, sizeof *rep->v);
     rep->st = aligned_alloc(64, total * sizeof *rep->st);
     rep->v0 = calloc(total, sizeof *rep->v0);
     if (rep->base == NULL || rep->cls == NULL || rep->hot == NULL || rep->aprob == NULL ||
-        rep->vslow == NULL || rep->cum == NULL || rep->v == NULL || rep->st == NULL ||
+        rep->lv_c == NULL || rep->cum == NULL || rep->v == NULL || rep->st == NULL ||
         rep->v0 == NULL) {
         gm_dsmc_replica_free(rep);
         return NULL;
     }
     rep->vsum = rep->cum + max_cls;
-    rep->nslow = (size_t *)(void *)(rep->vslow + n);
-    rep->cursor = rep->nslow + n;
+    rep->lv_start = (size_t *)(void *)(rep->lv_c + n * (GM_DSMC_LEVELS - 1));
+    rep->lv_cur = rep->lv_start + n * (GM_DSMC_LEVELS + 1);
     rep->count = rep->base + n;
     double *dbl = (double *)(void *)(rep->count + n);
     rep->inertia = dbl;
@@ -647,14 +652,39 @@ static inline void swap_particles(gm_dsmc_replica *rep, size_t p, size_t q)
     rep->st[q] = st;
 }
 
-/* Chooses species k's slow bound (from a histogram of the speeds, the one
- * that minimises the sum of the bounds, which the majorant rate is
- * proportional to) and sorts the slow particles first.  The fast block
- * gets a quarter more room than the fast particles need (and 8), so that
- * the blocks rarely have to change before the next rescan. */
+/* Sorts positions [lo, hi) into speeds^2 <= lim first, faster ones last
+ * (Hoare's partition: only misplaced particles move); returns where the
+ * faster ones start. */
+static size_t partition_speeds(gm_dsmc_replica *rep, size_t lo, size_t hi, double lim)
+{
+    while (lo < hi) {
+        if (speed2(rep, lo) <= lim)
+            lo++;
+        else if (speed2(rep, hi - 1) > lim)
+            hi--;
+        else
+            swap_particles(rep, lo++, --hi);
+    }
+    return lo;
+}
+
+/* The rooms of the blocks above the lowest: a quarter more than their
+ * class's particles, and 8. */
+static inline size_t level_room(size_t n) { return n + n / 4 + 8; }
+
+/* Chooses species k's level bounds (from a histogram of the speeds, those
+ * that minimise the sum of the bounds, which the majorant rate is
+ * proportional to: two, one or no bound below vmax) and sorts the
+ * particles by level.  Each block above the lowest gets a quarter more
+ * room than its particles need (level_room), so that the blocks rarely
+ * have to change before the next rescan. */
 static void layout_levels(gm_dsmc_replica *rep, size_t k)
 {
+    enum { L = GM_DSMC_LEVELS };
+    _Static_assert(GM_DSMC_LEVELS == 3, "layout_levels chooses two bounds");
     size_t b0 = rep->base[k], N = rep->count[k];
+    size_t *start = rep->lv_start + k * (L + 1);
+    double *c = rep->lv_c + k * (L - 1);
     /* the histogram is of speed^2 / vmax^2 of the last rescan (the new
      * vmax comes out of the same pass) */
     double vold = rep->vmax[k];
@@ -674,82 +704,123 @@ static void layout_levels(gm_dsmc_replica *rep, size_t k)
     }
     double vmax = sqrt(m2) * GM_DSMC_VMAX_SLACK;
     rep->vmax[k] = vmax;
-    rep->cursor[k] = 0;
-    rep->nslow[k] = 0; /* one level (every particle in the fast block) unless */
-    rep->vslow[k] = 0; /* two pay */
+    for (size_t l = 0; l < L; l++) {
+        start[l] = b0; /* every particle in the top block unless levels pay */
+        rep->lv_cur[k * L + l] = 0;
+    }
+    start[L] = b0 + N;
+    c[0] = c[1] = 0;
     if (N < 4 * GM_DSMC_LEVEL_BINS || !(vmax > 0))
         return;
-    /* slow bound c_j = vold sqrt(j / BINS): the particles of bins >= j are
-     * (about) the fast ones */
-    size_t best = 0, above = 0;
+    /* bounds c_j = vold sqrt(j / BINS): the particles of bins >= j are
+     * (about) those above c_j.  j1 = 0: one bound (block 0 empty). */
+    size_t above[GM_DSMC_LEVEL_BINS + 1];
+    above[GM_DSMC_LEVEL_BINS] = 0;
+    for (size_t j = GM_DSMC_LEVEL_BINS; j-- > 0;)
+        above[j] = above[j + 1] + hist[j];
+    size_t best1 = 0, best2 = 0;
     double best_sum = (double)N * vmax;
-    for (size_t j = GM_DSMC_LEVEL_BINS - 1; j >= 1; j--) {
-        above += hist[j];
-        size_t room = above + above / 4 + 8;
-        if (room >= N)
+    for (size_t j2 = GM_DSMC_LEVEL_BINS - 1; j2 >= 1; j2--) {
+        size_t room2 = level_room(above[j2]);
+        if (room2 >= N)
             break;
-        double c = vold * sqrt((double)j / GM_DSMC_LEVEL_BINS);
-        double sum = c * (double)(N - room) + vmax * (double)room;
+        double c2 = vold * sqrt((double)j2 / GM_DSMC_LEVEL_BINS);
+        double sum = c2 * (double)(N - room2) + vmax * (double)room2;
         if (sum < best_sum) {
             best_sum = sum;
-            best = j;
+            best1 = 0;
+            best2 = j2;
+        }
+        for (size_t j1 = j2 - 1; j1 >= 1; j1--) {
+            size_t room1 = level_room(above[j1] - above[j2]);
+            if (room1 + room2 >= N)
+                break;
+            double c1 = vold * sqrt((double)j1 / GM_DSMC_LEVEL_BINS);
+            sum = c1 * (double)(N - room1 - room2) + c2 * (double)room1 + vmax * (double)room2;
+            if (sum < best_sum) {
+                best_sum = sum;
+                best1 = j1;
+                best2 = j2;
+            }
         }
     }
-    if (best == 0)
+    if (best2 == 0)
         return;
-    double c = vold * sqrt((double)best / GM_DSMC_LEVEL_BINS);
-    double c2 = c * c;
-    /* partition: speeds^2 <= c2 first */
-    size_t lo = b0, hi = b0 + N;
-    while (lo < hi) {
-        if (speed2(rep, lo) <= c2)
-            lo++;
-        else if (speed2(rep, hi - 1) > c2)
-            hi--;
-        else
-            swap_particles(rep, lo++, --hi);
+    double c1 = best1 ? vold * sqrt((double)best1 / GM_DSMC_LEVEL_BINS) : 0.0;
+    double c2 = vold * sqrt((double)best2 / GM_DSMC_LEVEL_BINS);
+    /* speeds^2 <= c2^2 first, the rest last; then the first part split at
+     * c1^2 (two partitions swap only misplaced particles) */
+    size_t hi = partition_speeds(rep, b0, b0 + N, c2 * c2);
+    size_t lo = best1 ? partition_speeds(rep, b0, hi, c1 * c1) : b0;
+    size_t n1 = hi - lo, n2 = b0 + N - hi;
+    size_t room2 = level_room(n2);
+    if (room2 >= N)
+        return;
+    start[2] = b0 + N - room2;
+    if (best1) {
+        size_t room1 = level_room(n1);
+        start[1] = start[2] - b0 > room1 ? start[2] - room1 : b0;
+        c[0] = c1;
     }
-    size_t fast = b0 + N - lo, room = fast + fast / 4 + 8;
-    rep->nslow[k] = room < N ? N - room : 0;
-    rep->vslow[k] = rep->nslow[k] > 0 ? c : 0;
+    c[1] = c2;
 }
 
-/* After the particle at position p of species k changed velocity (its speed
- * now sqrt(s2)): if it is
- * in the slow block and now too fast for it, it swaps places with a slow
- * particle of the fast block (searched from the species' cursor, at most
- * GM_DSMC_SEARCH_TRIES places); when none is found, the fast block grows
- * by a quarter (at least GM_DSMC_SEARCH_TRIES places: a gas whose speeds
- * grow, e.g. from its spin, fills the fast block quickly) and the majorant's
- * table changes (rep->dirty).  Returns the position the particle left p
- * for, or SIZE_MAX when it stayed. */
-static inline size_t settle_level(gm_dsmc_replica *rep, size_t k, size_t p, double s2)
+/* Exchanges the particles at p and q and follows the one that *track
+ * points at (NULL: none). */
+static inline void swap_tracked(gm_dsmc_replica *rep, size_t p, size_t q, size_t *track)
 {
-    size_t b0 = rep->base[k], ns = rep->nslow[k];
-    double c = rep->vslow[k];
-    /* one branch, rarely taken (both tests are coin tosses apart) */
-    if (__builtin_expect(!((p < b0 + ns) & (s2 > c * c)), 1))
-        return SIZE_MAX;
-    size_t nf = rep->count[k] - ns, cur = rep->cursor[k];
-    for (size_t tries = 0; tries < nf && tries < GM_DSMC_SEARCH_TRIES; tries++) {
-        size_t q = b0 + ns + cur;
-        cur = cur + 1 == nf ? 0 : cur + 1;
-        if (!(speed2(rep, q) > c * c)) {
-            rep->cursor[k] = cur;
-            swap_particles(rep, p, q);
-            return q;
+    swap_particles(rep, p, q);
+    if (track != NULL)
+        *track = *track == p ? q : *track == q ? p : *track;
+}
+
+/* After the particle at position p of species k changed velocity (its
+ * speed now sqrt(s2)): while it is too fast for its block l (below the
+ * top), it moves up one block, swapping places with a particle of block
+ * l + 1 slow enough for block l (searched from that block's cursor, at
+ * most GM_DSMC_SEARCH_TRIES places); when none is found, block l + 1 grows
+ * by a quarter (at least GM_DSMC_SEARCH_TRIES places) at the expense of
+ * block l -- a gas whose speeds grow, e.g. from its spin, fills the upper
+ * blocks quickly -- and the majorant's table changes (rep->dirty).  The
+ * position *track (NULL: none) follows its particle through the swaps. */
+static void settle_level(gm_dsmc_replica *rep, size_t k, size_t p, double s2, size_t *track)
+{
+    enum { L = GM_DSMC_LEVELS };
+    size_t *start = rep->lv_start + k * (L + 1);
+    const double *c = rep->lv_c + k * (L - 1);
+    size_t l = 0;
+    while (l < L - 1 && p >= start[l + 1])
+        l++;
+    for (; l < L - 1 && s2 > c[l] * c[l]; l++) {
+        size_t lo = start[l + 1], n_up = start[l + 2] - lo, *cur = &rep->lv_cur[k * L + l + 1];
+        double lim = c[l] * c[l];
+        size_t q = SIZE_MAX, at = *cur < n_up ? *cur : 0; /* blocks may have shrunk */
+        for (size_t tries = 0; tries < n_up && tries < GM_DSMC_SEARCH_TRIES; tries++) {
+            size_t r = lo + at;
+            at = at + 1 == n_up ? 0 : at + 1;
+            if (!(speed2(rep, r) > lim)) {
+                q = r;
+                break;
+            }
         }
+        *cur = at;
+        if (q != SIZE_MAX) {
+            swap_tracked(rep, p, q, track);
+            p = q;
+            continue;
+        }
+        /* block l + 1 is (nearly) full of its own particles: it grows */
+        size_t last = lo - 1, n_here = lo - start[l];
+        size_t grow = n_up / 4 > GM_DSMC_SEARCH_TRIES ? n_up / 4 : GM_DSMC_SEARCH_TRIES;
+        if (grow > n_here)
+            grow = n_here;
+        if (last != p)
+            swap_tracked(rep, p, last, track);
+        p = last;
+        start[l + 1] = lo - grow;
+        *cur = 0;
+        rep->dirty = 1;
     }
-    /* the fast block is (nearly) full of fast particles: it grows */
-    size_t q = b0 + ns - 1, grow = nf / 4 > GM_DSMC_SEARCH_TRIES ? nf / 4 : GM_DSMC_SEARCH_TRIES;
-    if (q != p)
-        swap_particles(rep, p, q);
-    rep->nslow[k] = ns > grow ? ns - grow : 0;
-    if (rep->nslow[k] == 0)
-        rep->vslow[k] = 0;
-    rep->cursor[k] = 0;
-    rep->dirty = 1;
-    return q != p ? q : SIZE_MAX;
 }
 
 /* Recomputes every vmax exactly from the particles. */
@@ -777,19 +848,17 @@ static void rescan(gm_dsmc_replica *rep)
 }
 
 /* One sub-class of the species majorant: class c, particles a in [ba, ba +
- * na) with bound Ua, b in [bb, bb + nb) with bound Ub (bb = ba: the pairs
- * within one block, each once). */
-static void add_sub(gm_dsmc_replica *rep, size_t c, size_t ba, size_t na, double Ua, size_t bb,
-                    size_t nb, double Ub)
+ * na) of level la with bound Ua, b in [bb, bb + nb) of level lb with bound
+ * Ub (bb = ba: the pairs within one block, each once). */
+static void add_sub(gm_dsmc_replica *rep, size_t c, size_t ba, size_t na, double Ua, size_t la,
+                    size_t bb, size_t nb, double Ub, size_t lb)
 {
+    enum { L = GM_DSMC_LEVELS };
     const gm_dsmc_class *cl = &rep->cls[c];
     size_t k = cl->k, i = cl->i;
     double fk = rep->vmax[k] * rep->vmax[k], fi = rep->vmax[i] * rep->vmax[i];
-    double sk = rep->vslow[k] * rep->vslow[k], si = rep->vslow[i] * rep->vslow[i];
-    /* a block is slow when it starts at its species' base and has nslow
-     * particles (the slow block comes first) */
-    int slow_a = ba == rep->base[k] && na == rep->nslow[k] && na > 0;
-    int slow_b = bb == rep->base[i] && nb == rep->nslow[i] && nb > 0;
+    double ck = la < L - 1 ? rep->lv_c[k * (L - 1) + la] : 0.0;
+    double ci = lb < L - 1 ? rep->lv_c[i * (L - 1) + lb] : 0.0;
     int same = ba == bb;
     double pairs = same ? 0.5 * (double)na * (double)(na - 1) : (double)na * (double)nb;
     if (!(pairs > 0))
@@ -803,8 +872,8 @@ static void add_sub(gm_dsmc_replica *rep, size_t c, size_t ba, size_t na, double
     h->n_b = (uint32_t)(same ? na - 1 : nb);
     h->adj = same ? 1u : 0u;
     h->cls = (uint32_t)c;
-    h->thr_a = slow_a ? fmin(sk, fk) : fk;
-    h->thr_b = cl->one_sided ? INFINITY : slow_b ? fmin(si, fi) : fi;
+    h->thr_a = la < L - 1 ? fmin(ck * ck, fk) : fk;
+    h->thr_b = cl->one_sided ? INFINITY : lb < L - 1 ? fmin(ci * ci, fi) : fi;
 }
 
 /* The species majorant's table: every class split by the speed level of
@@ -813,24 +882,21 @@ static void add_sub(gm_dsmc_replica *rep, size_t c, size_t ba, size_t na, double
  * one larger sub-class, alias[j]). */
 static void rebuild_levels(gm_dsmc_replica *rep)
 {
+    enum { L = GM_DSMC_LEVELS };
     rep->n_sub = 0;
     for (size_t c = 0; c < rep->n_cls; c++) {
         const gm_dsmc_class *cl = &rep->cls[c];
         size_t k = cl->k, i = cl->i;
-        size_t sk = rep->nslow[k], si = rep->nslow[i];
-        double Usk = rep->vslow[k] * GM_DSMC_VMAX_SLACK, Ufk = rep->vmax[k];
-        double Usi = rep->vslow[i] * GM_DSMC_VMAX_SLACK, Ufi = rep->vmax[i];
-        size_t bk = rep->base[k], bi = rep->base[i];
-        size_t fk = rep->count[k] - sk, fi = rep->count[i] - si;
-        if (cl->self) {
-            add_sub(rep, c, bk, sk, Usk, bk, sk, Usk);
-            add_sub(rep, c, bk, sk, Usk, bk + sk, fk, Ufk);
-            add_sub(rep, c, bk + sk, fk, Ufk, bk + sk, fk, Ufk);
-        } else {
-            add_sub(rep, c, bk, sk, Usk, bi, si, Usi);
-            add_sub(rep, c, bk, sk, Usk, bi + si, fi, Ufi);
-            add_sub(rep, c, bk + sk, fk, Ufk, bi, si, Usi);
-            add_sub(rep, c, bk + sk, fk, Ufk, bi + si, fi, Ufi);
+        const size_t *sk = rep->lv_start + k * (L + 1), *si = rep->lv_start + i * (L + 1);
+        for (size_t la = 0; la < L; la++) {
+            double Ua =
+                la < L - 1 ? rep->lv_c[k * (L - 1) + la] * GM_DSMC_VMAX_SLACK : rep->vmax[k];
+            for (size_t lb = cl->self ? la : 0; lb < L; lb++) {
+                double Ub =
+                    lb < L - 1 ? rep->lv_c[i * (L - 1) + lb] * GM_DSMC_VMAX_SLACK : rep->vmax[i];
+                add_sub(rep, c, sk[la], sk[la + 1] - sk[la], Ua, la, si[lb], si[lb + 1] - si[lb],
+                        Ub, lb);
+            }
         }
     }
     size_t m = rep->n_sub;
@@ -1202,15 +1268,19 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
          * particle with its speed); nothing to do (most collisions) when
          * both are within their blocks' thresholds */
         double s2a = speed2(rep, a), s2b = speed2(rep, b);
-        if (__builtin_expect((s2a > hot[cc].thr_a) | (s2b > hot[cc].thr_b), 0)) {
-            if (!cl->one_sided)
-                raise_vmax(rep, cl->i, s2b);
-            raise_vmax(rep, cl->k, s2a);
+        int up_a = s2a > hot[cc].thr_a, up_b = s2b > hot[cc].thr_b;
+        if (__builtin_expect(up_a | up_b, 0)) {
             /* the levels: a particle too fast for its block changes places
-             * (b may be the one a changes places with: then b is now at a) */
-            size_t moved = settle_level(rep, cl->k, a, s2a);
-            if (!cl->one_sided)
-                settle_level(rep, cl->i, moved == b ? a : b, s2b);
+             * (b may be one of those a changes places with: b follows) */
+            size_t at_b = b;
+            if (up_a) {
+                raise_vmax(rep, cl->k, s2a);
+                settle_level(rep, cl->k, a, s2a, &at_b);
+            }
+            if (up_b) { /* never for a tracer pair's host (thr_b infinite) */
+                raise_vmax(rep, cl->i, s2b);
+                settle_level(rep, cl->i, at_b, s2b, NULL);
+            }
             if (rep->dirty) {
                 /* the clock folds at this collision's time */
                 t0 = now;
@@ -1537,17 +1607,27 @@ static double block_vmax(const gm_dsmc_replica *rep, size_t p, size_t n)
 
 size_t gm_dsmc_replica_check(const gm_dsmc_replica *rep)
 {
+    enum { L = GM_DSMC_LEVELS };
     size_t bad = 0;
     for (size_t k = 0; k < rep->n; k++) {
-        size_t b0 = rep->base[k], N = rep->count[k], ns = rep->binned ? 0 : rep->nslow[k];
+        size_t b0 = rep->base[k], N = rep->count[k];
+        const size_t *start = rep->lv_start + k * (L + 1);
+        const double *c = rep->lv_c + k * (L - 1);
+        if (!rep->binned) /* the blocks tile the species' positions in order */
+            for (size_t l = 0; l < L; l++)
+                bad += start[l] > start[l + 1] || (l == 0 && start[0] != b0) ||
+                       (l == L - 1 && start[L] != b0 + N);
         for (size_t a = b0; a < b0 + N; a++) {
             /* the tests the loop itself makes */
             double s2 = speed2(rep, a);
             bad += s2 > rep->vmax[k] * rep->vmax[k];
-            if (rep->binned)
+            if (rep->binned) {
                 bad += sqrt(s2) > rep->edge[k * GM_DSMC_BINS + rep->bin[a]];
-            else if (a < b0 + ns)
-                bad += s2 > rep->vslow[k] * rep->vslow[k];
+                continue;
+            }
+            for (size_t l = 0; l < L - 1; l++)
+                if (a >= start[l] && a < start[l + 1])
+                    bad += s2 > c[l] * c[l];
         }
     }
     if (rep->binned || rep->dirty)
