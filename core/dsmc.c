@@ -176,6 +176,14 @@ typedef struct gm_vec3 {
  * for the observations. */
 typedef double gm_v2d __attribute__((vector_size(16)));
 
+/* p[0], p[1] as a vector (an unaligned load). */
+static inline gm_v2d load2(const double *p)
+{
+    gm_v2d r;
+    memcpy(&r, p, sizeof r);
+    return r;
+}
+
 typedef struct gm_state {
     double w[3]; /* angular velocity */
     double R[3]; /* displacement at time t */
@@ -1235,12 +1243,15 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
             pc[slot] = nc;
             pa[slot] = na;
             pb[slot] = nb;
-            slot = slot + 1 == GM_DSMC_AHEAD ? 0 : slot + 1;
+            slot = (slot + 1) % GM_DSMC_AHEAD; /* a mask for a power of 2 */
         }
 
         const double *va = v[a].c, *vb = v[b].c;
-        double u[3] = {va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]};
-        double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+        /* x and y in the two lanes of a vector (the same sums in the same
+         * order as three scalars) */
+        gm_v2d uxy = load2(va) - load2(vb), uxy2 = uxy * uxy;
+        double u[3] = {uxy[0], uxy[1], va[2] - vb[2]};
+        double u2 = uxy2[0] + uxy2[1] + u[2] * u[2];
         bound *= (double)(uint32_t)xs; /* (U_a + U_b) times a 32-bit uniform */
         if (!(bound * bound < u2))
             continue; /* rejected: a pseudo-event of the majorant */
