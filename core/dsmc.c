@@ -1236,8 +1236,12 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
             xs = gm_rng_next(&rng); /* new sub-class (high half), acceptance (low) */
             size_t na, nb, nc = sub_of32(hot, n_sub, (uint32_t)(xs >> 32));
             draw_pair(&rng, &hot[nc], &na, &nb);
+            /* a velocity (24 bytes) straddles two cache lines at one
+             * position in four: both lines */
             __builtin_prefetch(v[na].c);
+            __builtin_prefetch(v[na].c + 2);
             __builtin_prefetch(v[nb].c);
+            __builtin_prefetch(v[nb].c + 2);
             __builtin_prefetch(&st[na]);
             __builtin_prefetch(&st[nb]);
             pc[slot] = nc;
