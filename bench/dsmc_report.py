@@ -69,7 +69,7 @@ lines = ["# The simulation's speed", "",
          "- load before: %s" % load(),
          "- before: `granmix simulate` of commit %s (species majorant, one logarithm and one "
          "division per candidate); after: this build's `granmix simulate` (species majorant "
-         "with two speed levels and an alias table, ziggurat clock without a logarithm, "
+         "with three speed levels and an alias table, ziggurat clock without a logarithm, "
          "contact normal as z + n, candidates drawn 4 ahead, burst loop with the generator in "
          "registers, -O3); binned: this build with the binned majorant (bench/dsmc_bench)"
          % BASE_COMMIT, ""]

@@ -45,6 +45,25 @@
 #define GM_DSMC_AHEAD 4
 #endif
 
+/* The hot loops are compiled twice, for the x86-64 baseline and for AVX2
+ * (GCC's function multiversioning: the loader picks the one the processor
+ * runs, so the build stays portable).  The AVX2 copy runs the same
+ * floating-point operations in the same order -- its gain is the VEX
+ * encoding's three operands, which save the register copies of SSE2 (5-6 %
+ * of the instructions a collision) -- and no fused multiply-add (not in
+ * that target, and ISO C mode does not contract): the bytes of a
+ * simulation are the same on either, so ranks on different nodes agree. */
+#ifndef GM_DSMC_CLONES /* -DGM_DSMC_CLONES= builds the baseline copy only */
+#if defined(__x86_64__) && defined(__linux__) && defined(__has_attribute)
+#if __has_attribute(target_clones)
+#define GM_DSMC_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+#endif
+#endif
+#ifndef GM_DSMC_CLONES
+#define GM_DSMC_CLONES
+#endif
+
 /* ---- the collision rule ------------------------------------------------ */
 
 void gm_dsmc_pair_init(const gm_mixture *mix, size_t k, size_t i, gm_dsmc_pair *pair)
@@ -232,16 +251,18 @@ typedef struct gm_dsmc_hot {
  * class need, the slack filled with particles of the class below, so that
  * a particle that becomes too fast for its block swaps places with one of
  * those and the blocks (hence the majorant rates) stay as they are until
- * the next rescan.  Three levels: 46-48 % of the candidates collide at
- * 60 000 particles, against 37-38 % with two (bench/DSMC.md). */
+ * the next rescan.  Three levels: 42-43 % of the candidates collide at
+ * 60 000 particles, against 37-38 % with two (docs/scale.md). */
 #ifndef GM_DSMC_LEVELS
 #define GM_DSMC_LEVELS 3
 #endif
 #define GM_DSMC_LEVEL_BINS 64
 #define GM_DSMC_SEARCH_TRIES 16
 /* The levels are re-sorted at every rescan, every RESCAN x N candidates
- * (measured at 60 000 particles: 1: 1259 instructions a collision, 2: 1216,
- * 4: 1220, 8: 1251 -- staler bounds cost candidates, rescans cost passes). */
+ * (measured at 60 000 particles, three levels, Fig. 1 / binary: 2: 846 /
+ * 885 instructions a collision, 3: 835 / 866, 4: 837 / 866; in time 3 was
+ * 3-4 % faster than 2, 4 within the noise of 3 -- staler bounds cost
+ * candidates, rescans cost passes). */
 #ifndef GM_DSMC_LEVEL_RESCAN
 #define GM_DSMC_LEVEL_RESCAN 3
 #endif
@@ -663,7 +684,8 @@ static inline void swap_particles(gm_dsmc_replica *rep, size_t p, size_t q)
 /* Sorts positions [lo, hi) into speeds^2 <= lim first, faster ones last
  * (Hoare's partition: only misplaced particles move); returns where the
  * faster ones start. */
-static size_t partition_speeds(gm_dsmc_replica *rep, size_t lo, size_t hi, double lim)
+GM_DSMC_CLONES static size_t partition_speeds(gm_dsmc_replica *rep, size_t lo, size_t hi,
+                                              double lim)
 {
     while (lo < hi) {
         if (speed2(rep, lo) <= lim)
@@ -686,7 +708,7 @@ static inline size_t level_room(size_t n) { return n + n / 4 + 8; }
  * particles by level.  Each block above the lowest gets a quarter more
  * room than its particles need (level_room), so that the blocks rarely
  * have to change before the next rescan. */
-static void layout_levels(gm_dsmc_replica *rep, size_t k)
+GM_DSMC_CLONES static void layout_levels(gm_dsmc_replica *rep, size_t k)
 {
     enum { L = GM_DSMC_LEVELS };
     _Static_assert(GM_DSMC_LEVELS == 3, "layout_levels chooses two bounds");
@@ -791,7 +813,8 @@ static inline void swap_tracked(gm_dsmc_replica *rep, size_t p, size_t q, size_t
  * block l -- a gas whose speeds grow, e.g. from its spin, fills the upper
  * blocks quickly -- and the majorant's table changes (rep->dirty).  The
  * position *track (NULL: none) follows its particle through the swaps. */
-static void settle_level(gm_dsmc_replica *rep, size_t k, size_t p, double s2, size_t *track)
+GM_DSMC_CLONES static void settle_level(gm_dsmc_replica *rep, size_t k, size_t p, double s2,
+                                        size_t *track)
 {
     enum { L = GM_DSMC_LEVELS };
     size_t *start = rep->lv_start + k * (L + 1);
@@ -1176,7 +1199,8 @@ static inline void draw_pair(gm_rng *rng, const gm_dsmc_hot *h, size_t *a, size_
  * when t is reached (returns 0), the bounds changed (a collision raised a
  * vmax), a rescan is due, or the budget is spent (returns 1); *used counts
  * the loop's turns. */
-static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64_t *used)
+GM_DSMC_CLONES static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget,
+                                        uint64_t *used)
 {
     gm_rng rng = rep->rng;
     const gm_dsmc_class *cls = rep->cls;
@@ -1916,7 +1940,7 @@ static int run_replica(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *er
     return GM_OK;
 }
 
-static void *run_worker(void *arg)
+GM_DSMC_CLONES static void *run_worker(void *arg)
 {
     gm_run *run = arg;
     gm_error err;
