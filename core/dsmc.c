@@ -421,7 +421,8 @@ gm_dsmc_replica *gm_dsmc_replica_alloc_with(const gm_mixture *mix, const size_t 
     rep->base = calloc(1, words + 2 * sizeof(double));
     size_t max_cls = n * (n + 1) / 2 + n * n;
     rep->cls = calloc(max_cls, sizeof *rep->cls);
-    /* at most 4 sub-classes a class (slow/fast x slow/fast) */
+    /* sub-classes: 6 for a species with itself, 9 for a pair (three
+     * levels a side), at most 4.5 n^2 + 1.5 n in all, below 4 max_cls */
     rep->hot = calloc(4 * max_cls, sizeof *rep->hot);
     rep->aprob = calloc(4 * max_cls, sizeof *rep->aprob);
     /* lv_c (double), lv_start and lv_cur (size_t) */
