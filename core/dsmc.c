@@ -1894,7 +1894,7 @@ static int warm_up(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *err)
 }
 
 /* Runs replica r to the last time, storing its observables. */
-static int run_replica(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *err)
+GM_DSMC_CLONES static int run_replica(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *err)
 {
     const gm_dsmc_params *p = run->p;
     size_t n = p->mix->n, nt = p->n_times;
