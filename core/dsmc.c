@@ -195,6 +195,10 @@ typedef struct gm_vec3 {
  * for the observations. */
 typedef double gm_v2d __attribute__((vector_size(16)));
 
+/* Four doubles (two SSE2 registers, or one AVX register in the AVX2 copy
+ * of the loops), for the observations. */
+typedef double gm_v4d __attribute__((vector_size(32)));
+
 /* p[0], p[1] as a vector (an unaligned load). */
 static inline gm_v2d load2(const double *p)
 {
@@ -1553,21 +1557,16 @@ uint64_t gm_dsmc_replica_collisions(const gm_dsmc_replica *rep) { return rep->co
 
 uint64_t gm_dsmc_replica_candidates(const gm_dsmc_replica *rep) { return rep->candidates; }
 
-/* Two particles' component c of an array of gm_vec3 (or of gm_state's
- * first fields) in the two lanes of a vector. */
-static inline gm_v2d lanes(const double *p, const double *q)
-{
-    gm_v2d r = {p[0], q[0]};
-    return r;
-}
-
 /* The observables' one pass over the particles; moments (NULL: not
  * wanted) gets the cumulants of dsmc_moments.h.  Inlined into both callers,
- * so that the test of moments leaves the loop.  Particles a and a + 1 in
- * the two lanes of a vector (each lane sums every other particle, the lanes
- * are added at the end: a fixed order, whatever the threads or ranks),
- * which halves the arithmetic instructions of a pass that costs, at 40
- * observations, a sixth of a simulation's instructions. */
+ * so that the test of moments leaves the loop.  Particles a .. a + 3 in
+ * the four lanes of a vector (each lane sums every fourth particle, the
+ * lanes are added at the end, then the last particles one by one: a fixed
+ * order, whatever the threads, ranks or copy of the loops), which divides
+ * the arithmetic instructions of the pass by four in the AVX2 copy (by two
+ * on the baseline); at 40 observations it costs a tenth of a simulation's
+ * instructions (binary, 60 000 particles: 80 a collision with two lanes,
+ * 58 with four). */
 static inline __attribute__((always_inline)) void observe(const gm_dsmc_replica *rep, double *T_tr,
                                                           double *T_rot, double *msd, double *vacf,
                                                           double *moments)
@@ -1576,38 +1575,50 @@ static inline __attribute__((always_inline)) void observe(const gm_dsmc_replica 
     const gm_vec3 *vel = rep->v, *vel0 = rep->v0;
     const gm_state *st = rep->st;
     double now = rep->time;
-    const gm_v2d now2 = {now, now}, half = {0.5, 0.5}, three_halves = {1.5, 1.5};
+    const gm_v4d now4 = {now, now, now, now}, half = {0.5, 0.5, 0.5, 0.5},
+                 three_halves = {1.5, 1.5, 1.5, 1.5};
     for (size_t k = 0; k < rep->n; k++) {
         size_t b0 = rep->base[k], N = rep->count[k], a = b0;
-        gm_v2d sv = {0, 0}, sw = {0, 0}, sr = {0, 0}, sc = {0, 0};
-        gm_v2d v4 = {0, 0}, w4 = {0, 0}, vw = {0, 0}, p2 = {0, 0};
-        for (; a + 1 < b0 + N; a += 2) {
-            const double *va = vel[a].c, *vb = vel[a + 1].c;
-            const double *ua = vel0[a].c, *ub = vel0[a + 1].c;
-            const gm_state *ta = &st[a], *tb = &st[a + 1];
-            gm_v2d dt = now2 - (gm_v2d){ta->t, tb->t};
-            gm_v2d vx = lanes(va, vb), vy = lanes(va + 1, vb + 1), vz = lanes(va + 2, vb + 2);
-            gm_v2d wx = lanes(ta->w, tb->w), wy = lanes(ta->w + 1, tb->w + 1),
-                   wz = lanes(ta->w + 2, tb->w + 2);
-            gm_v2d rx = lanes(ta->R, tb->R) + vx * dt, ry = lanes(ta->R + 1, tb->R + 1) + vy * dt,
-                   rz = lanes(ta->R + 2, tb->R + 2) + vz * dt;
-            gm_v2d c2 = vx * vx + vy * vy + vz * vz, s2 = wx * wx + wy * wy + wz * wz;
+        gm_v4d sv = {0, 0, 0, 0}, sw = sv, sr = sv, sc = sv;
+        gm_v4d v4 = sv, w4 = sv, vw = sv, p2 = sv;
+        for (; a + 3 < b0 + N; a += 4) {
+            const double *v_0 = vel[a].c, *v_1 = vel[a + 1].c, *v_2 = vel[a + 2].c,
+                         *v_3 = vel[a + 3].c;
+            const double *u_0 = vel0[a].c, *u_1 = vel0[a + 1].c, *u_2 = vel0[a + 2].c,
+                         *u_3 = vel0[a + 3].c;
+            const gm_state *t_0 = &st[a], *t_1 = &st[a + 1], *t_2 = &st[a + 2], *t_3 = &st[a + 3];
+#define GM_LANES4(x0, x1, x2, x3, c) ((gm_v4d){(x0)[c], (x1)[c], (x2)[c], (x3)[c]})
+            gm_v4d dt = now4 - (gm_v4d){t_0->t, t_1->t, t_2->t, t_3->t};
+            gm_v4d vx = GM_LANES4(v_0, v_1, v_2, v_3, 0), vy = GM_LANES4(v_0, v_1, v_2, v_3, 1),
+                   vz = GM_LANES4(v_0, v_1, v_2, v_3, 2);
+            gm_v4d wx = GM_LANES4(t_0->w, t_1->w, t_2->w, t_3->w, 0),
+                   wy = GM_LANES4(t_0->w, t_1->w, t_2->w, t_3->w, 1),
+                   wz = GM_LANES4(t_0->w, t_1->w, t_2->w, t_3->w, 2);
+            gm_v4d rx = GM_LANES4(t_0->R, t_1->R, t_2->R, t_3->R, 0) + vx * dt,
+                   ry = GM_LANES4(t_0->R, t_1->R, t_2->R, t_3->R, 1) + vy * dt,
+                   rz = GM_LANES4(t_0->R, t_1->R, t_2->R, t_3->R, 2) + vz * dt;
+            gm_v4d c2 = vx * vx + vy * vy + vz * vz, s2 = wx * wx + wy * wy + wz * wz;
             sv += c2;
             sw += s2;
             sr += rx * rx + ry * ry + rz * rz;
-            sc += vx * lanes(ua, ub) + vy * lanes(ua + 1, ub + 1) + vz * lanes(ua + 2, ub + 2);
+            sc += vx * GM_LANES4(u_0, u_1, u_2, u_3, 0) + vy * GM_LANES4(u_0, u_1, u_2, u_3, 1) +
+                  vz * GM_LANES4(u_0, u_1, u_2, u_3, 2);
+#undef GM_LANES4
             if (moments) {
-                gm_v2d d = vx * wx + vy * wy + vz * wz;
+                gm_v4d d = vx * wx + vy * wy + vz * wz;
                 v4 += c2 * c2;
                 w4 += s2 * s2;
                 vw += c2 * s2;
                 p2 += three_halves * d * d - half * c2 * s2;
             }
         }
-        gm_dsmc_moment_sums ms = {sv[0] + sv[1], v4[0] + v4[1], sw[0] + sw[1],
-                                  w4[0] + w4[1], vw[0] + vw[1], p2[0] + p2[1]};
-        double sr1 = sr[0] + sr[1], sc1 = sc[0] + sc[1];
-        if (a < b0 + N) { /* an odd count: the last particle */
+        /* the lanes in a fixed order, then the last particles one by one */
+#define GM_HSUM4(x) (((x)[0] + (x)[1]) + ((x)[2] + (x)[3]))
+        gm_dsmc_moment_sums ms = {GM_HSUM4(sv), GM_HSUM4(v4), GM_HSUM4(sw),
+                                  GM_HSUM4(w4), GM_HSUM4(vw), GM_HSUM4(p2)};
+        double sr1 = GM_HSUM4(sr), sc1 = GM_HSUM4(sc);
+#undef GM_HSUM4
+        for (; a < b0 + N; a++) {
             const double *v = vel[a].c, *v0 = vel0[a].c;
             const gm_state *s = &st[a];
             double dt = now - s->t, r[3];
