@@ -45,6 +45,25 @@
 #define GM_DSMC_AHEAD 4
 #endif
 
+/* The hot loops are compiled twice, for the x86-64 baseline and for AVX2
+ * (GCC's function multiversioning: the loader picks the one the processor
+ * runs, so the build stays portable).  The AVX2 copy runs the same
+ * floating-point operations in the same order -- its gain is the VEX
+ * encoding's three operands, which save the register copies of SSE2 (5-6 %
+ * of the instructions a collision) -- and no fused multiply-add (not in
+ * that target, and ISO C mode does not contract): the bytes of a
+ * simulation are the same on either, so ranks on different nodes agree. */
+#ifndef GM_DSMC_CLONES /* -DGM_DSMC_CLONES= builds the baseline copy only */
+#if defined(__x86_64__) && defined(__linux__) && defined(__has_attribute)
+#if __has_attribute(target_clones)
+#define GM_DSMC_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+#endif
+#endif
+#ifndef GM_DSMC_CLONES
+#define GM_DSMC_CLONES
+#endif
+
 /* ---- the collision rule ------------------------------------------------ */
 
 void gm_dsmc_pair_init(const gm_mixture *mix, size_t k, size_t i, gm_dsmc_pair *pair)
@@ -176,6 +195,18 @@ typedef struct gm_vec3 {
  * for the observations. */
 typedef double gm_v2d __attribute__((vector_size(16)));
 
+/* Four doubles (two SSE2 registers, or one AVX register in the AVX2 copy
+ * of the loops), for the observations. */
+typedef double gm_v4d __attribute__((vector_size(32)));
+
+/* p[0], p[1] as a vector (an unaligned load). */
+static inline gm_v2d load2(const double *p)
+{
+    gm_v2d r;
+    memcpy(&r, p, sizeof r);
+    return r;
+}
+
 typedef struct gm_state {
     double w[3]; /* angular velocity */
     double R[3]; /* displacement at time t */
@@ -198,36 +229,46 @@ typedef struct gm_dsmc_class {
 
 /* What a candidate of the species majorant reads of its sub-class (a
  * species pair and a speed level of each side), packed in one small
- * record: the alias table's entry (prob, alias: Walker's method, one
- * uniform picks a sub-class in proportion to its majorant rate), the
- * bound U_a + U_b, the two blocks, the species pair (cls); for a pair
+ * record: the alias table's entry (cut, alias: Walker's method, one
+ * uniform picks a sub-class in proportion to its majorant rate; see
+ * sub_of32), the bound U_a + U_b times 2^-32 (vsum32, so that a 32-bit
+ * uniform's integer times it is the uniform times the bound), the two
+ * blocks, the species pair (cls); for a pair
  * within one block the second draw is among n - 1 and skips the first
  * (adj = 1).  thr_a, thr_b: the squared speed up to which a particle of
  * the side's block, after a collision, needs neither a new vmax nor a move
- * to the fast block (min(vslow^2, vmax^2) for a slow block, vmax^2 for a
- * fast one, infinite for a tracer pair's host): the blocks and bounds stay
+ * to a faster block (min(c_l^2, vmax^2) for a block of bound c_l, vmax^2
+ * for the top one, infinite for a tracer pair's host): the blocks and bounds stay
  * fixed until the table is rebuilt, so one comparison a side replaces the
  * per-species look-ups of raise_vmax and settle_level. */
 typedef struct gm_dsmc_hot {
-    double prob, vsum;
+    uint64_t cut;
+    double vsum32;
     uint32_t base_a, n_a, base_b, n_b, adj, alias, cls, pad;
     double thr_a, thr_b;
 } gm_dsmc_hot;
 
-/* The species majorant's two speed levels: species k's particles sit in
- * [base_k, base_k + nslow_k) (the slow block: speeds <= vslow_k, bound
- * vslow_k) and [base_k + nslow_k, base_k + N_k) (the fast block: bound
- * vmax_k).  The fast block is larger than the number of fast particles,
- * so that a particle that becomes fast swaps places with a slow one of the
- * fast block and the blocks (hence the majorant rates) stay as they are
- * until the next rescan. */
+/* The species majorant's speed levels: species k's particles sit in
+ * GM_DSMC_LEVELS blocks, block l in [start_l, start_(l+1)) with the speed
+ * bound c_l (c_0 < c_1 < ...; the top block's bound is vmax_k).  Every
+ * block above the lowest has more room than the particles of its speed
+ * class need, the slack filled with particles of the class below, so that
+ * a particle that becomes too fast for its block swaps places with one of
+ * those and the blocks (hence the majorant rates) stay as they are until
+ * the next rescan.  Three levels: 42-43 % of the candidates collide at
+ * 60 000 particles, against 37-38 % with two (docs/scale.md). */
+#ifndef GM_DSMC_LEVELS
+#define GM_DSMC_LEVELS 3
+#endif
 #define GM_DSMC_LEVEL_BINS 64
 #define GM_DSMC_SEARCH_TRIES 16
 /* The levels are re-sorted at every rescan, every RESCAN x N candidates
- * (measured at 60 000 particles: 1: 1259 instructions a collision, 2: 1216,
- * 4: 1220, 8: 1251 -- staler bounds cost candidates, rescans cost passes). */
+ * (measured at 60 000 particles, three levels, Fig. 1 / binary: 2: 846 /
+ * 885 instructions a collision, 3: 835 / 866, 4: 837 / 866; in time 3 was
+ * 3-4 % faster than 2, 4 within the noise of 3 -- staler bounds cost
+ * candidates, rescans cost passes). */
 #ifndef GM_DSMC_LEVEL_RESCAN
-#define GM_DSMC_LEVEL_RESCAN 2
+#define GM_DSMC_LEVEL_RESCAN 3
 #endif
 
 struct gm_dsmc_replica {
@@ -245,11 +286,12 @@ struct gm_dsmc_replica {
     double *cum;      /* cumulative majorant rates of the classes */
     double *vsum;     /* per class: vmax_k + vmax_i (the species majorant's bound) */
     gm_dsmc_hot *hot; /* per sub-class: what the species loop reads */
+    double *aprob;    /* per sub-class: its alias cell's own share (Vose) */
     size_t n_sub;     /* sub-classes in hot */
-    double *vslow;    /* per species: the slow block's speed bound (0: none) */
-    size_t *nslow;    /* per species: particles in the slow block */
-    size_t *cursor;   /* per species: where the search for a slow particle of
-                       * the fast block resumes (offset in the fast block) */
+    double *lv_c;     /* species k: lv_c[k (L-1) + l], the bound of block l < L-1 */
+    size_t *lv_start; /* species k: lv_start[k (L+1) + l], l = 0..L, block l's start */
+    size_t *lv_cur;   /* species k: lv_cur[k L + l], where the search of block l
+                       * for a slower particle resumes (offset in the block) */
     double rate;      /* total majorant rate */
     int dirty;        /* cum out of date */
     double time;
@@ -342,7 +384,8 @@ void gm_dsmc_replica_free(gm_dsmc_replica *rep)
     free(rep->v0);
     free(rep->cls);
     free(rep->hot);
-    free(rep->vslow);
+    free(rep->aprob);
+    free(rep->lv_c);
     free(rep->cum);
     free(rep->perm);
     free(rep->bstart);
@@ -382,22 +425,25 @@ gm_dsmc_replica *gm_dsmc_replica_alloc_with(const gm_mixture *mix, const size_t 
     rep->base = calloc(1, words + 2 * sizeof(double));
     size_t max_cls = n * (n + 1) / 2 + n * n;
     rep->cls = calloc(max_cls, sizeof *rep->cls);
-    /* at most 4 sub-classes a class (slow/fast x slow/fast) */
+    /* sub-classes: 6 for a species with itself, 9 for a pair (three
+     * levels a side), at most 4.5 n^2 + 1.5 n in all, below 4 max_cls */
     rep->hot = calloc(4 * max_cls, sizeof *rep->hot);
-    /* vslow (double), nslow and cursor (size_t) */
-    rep->vslow = calloc(3 * n, sizeof(double));
+    rep->aprob = calloc(4 * max_cls, sizeof *rep->aprob);
+    /* lv_c (double), lv_start and lv_cur (size_t) */
+    rep->lv_c = calloc(n * (GM_DSMC_LEVELS - 1) + n * (2 * GM_DSMC_LEVELS + 1), sizeof(double));
     rep->cum = calloc(2 * max_cls, sizeof *rep->cum);
     rep->v = calloc(total, sizeof *rep->v);
     rep->st = aligned_alloc(64, total * sizeof *rep->st);
     rep->v0 = calloc(total, sizeof *rep->v0);
-    if (rep->base == NULL || rep->cls == NULL || rep->hot == NULL || rep->vslow == NULL ||
-        rep->cum == NULL || rep->v == NULL || rep->st == NULL || rep->v0 == NULL) {
+    if (rep->base == NULL || rep->cls == NULL || rep->hot == NULL || rep->aprob == NULL ||
+        rep->lv_c == NULL || rep->cum == NULL || rep->v == NULL || rep->st == NULL ||
+        rep->v0 == NULL) {
         gm_dsmc_replica_free(rep);
         return NULL;
     }
     rep->vsum = rep->cum + max_cls;
-    rep->nslow = (size_t *)(void *)(rep->vslow + n);
-    rep->cursor = rep->nslow + n;
+    rep->lv_start = (size_t *)(void *)(rep->lv_c + n * (GM_DSMC_LEVELS - 1));
+    rep->lv_cur = rep->lv_start + n * (GM_DSMC_LEVELS + 1);
     rep->count = rep->base + n;
     double *dbl = (double *)(void *)(rep->count + n);
     rep->inertia = dbl;
@@ -640,14 +686,40 @@ static inline void swap_particles(gm_dsmc_replica *rep, size_t p, size_t q)
     rep->st[q] = st;
 }
 
-/* Chooses species k's slow bound (from a histogram of the speeds, the one
- * that minimises the sum of the bounds, which the majorant rate is
- * proportional to) and sorts the slow particles first.  The fast block
- * gets a quarter more room than the fast particles need (and 8), so that
- * the blocks rarely have to change before the next rescan. */
-static void layout_levels(gm_dsmc_replica *rep, size_t k)
+/* Sorts positions [lo, hi) into speeds^2 <= lim first, faster ones last
+ * (Hoare's partition: only misplaced particles move); returns where the
+ * faster ones start. */
+GM_DSMC_CLONES static size_t partition_speeds(gm_dsmc_replica *rep, size_t lo, size_t hi,
+                                              double lim)
 {
+    while (lo < hi) {
+        if (speed2(rep, lo) <= lim)
+            lo++;
+        else if (speed2(rep, hi - 1) > lim)
+            hi--;
+        else
+            swap_particles(rep, lo++, --hi);
+    }
+    return lo;
+}
+
+/* The rooms of the blocks above the lowest: a quarter more than their
+ * class's particles, and 8. */
+static inline size_t level_room(size_t n) { return n + n / 4 + 8; }
+
+/* Chooses species k's level bounds (from a histogram of the speeds, those
+ * that minimise the sum of the bounds, which the majorant rate is
+ * proportional to: two, one or no bound below vmax) and sorts the
+ * particles by level.  Each block above the lowest gets a quarter more
+ * room than its particles need (level_room), so that the blocks rarely
+ * have to change before the next rescan. */
+GM_DSMC_CLONES static void layout_levels(gm_dsmc_replica *rep, size_t k)
+{
+    enum { L = GM_DSMC_LEVELS };
+    _Static_assert(GM_DSMC_LEVELS == 3, "layout_levels chooses two bounds");
     size_t b0 = rep->base[k], N = rep->count[k];
+    size_t *start = rep->lv_start + k * (L + 1);
+    double *c = rep->lv_c + k * (L - 1);
     /* the histogram is of speed^2 / vmax^2 of the last rescan (the new
      * vmax comes out of the same pass) */
     double vold = rep->vmax[k];
@@ -667,82 +739,124 @@ static void layout_levels(gm_dsmc_replica *rep, size_t k)
     }
     double vmax = sqrt(m2) * GM_DSMC_VMAX_SLACK;
     rep->vmax[k] = vmax;
-    rep->cursor[k] = 0;
-    rep->nslow[k] = 0; /* one level (every particle in the fast block) unless */
-    rep->vslow[k] = 0; /* two pay */
+    for (size_t l = 0; l < L; l++) {
+        start[l] = b0; /* every particle in the top block unless levels pay */
+        rep->lv_cur[k * L + l] = 0;
+    }
+    start[L] = b0 + N;
+    c[0] = c[1] = 0;
     if (N < 4 * GM_DSMC_LEVEL_BINS || !(vmax > 0))
         return;
-    /* slow bound c_j = vold sqrt(j / BINS): the particles of bins >= j are
-     * (about) the fast ones */
-    size_t best = 0, above = 0;
+    /* bounds c_j = vold sqrt(j / BINS): the particles of bins >= j are
+     * (about) those above c_j.  j1 = 0: one bound (block 0 empty). */
+    size_t above[GM_DSMC_LEVEL_BINS + 1];
+    above[GM_DSMC_LEVEL_BINS] = 0;
+    for (size_t j = GM_DSMC_LEVEL_BINS; j-- > 0;)
+        above[j] = above[j + 1] + hist[j];
+    size_t best1 = 0, best2 = 0;
     double best_sum = (double)N * vmax;
-    for (size_t j = GM_DSMC_LEVEL_BINS - 1; j >= 1; j--) {
-        above += hist[j];
-        size_t room = above + above / 4 + 8;
-        if (room >= N)
+    for (size_t j2 = GM_DSMC_LEVEL_BINS - 1; j2 >= 1; j2--) {
+        size_t room2 = level_room(above[j2]);
+        if (room2 >= N)
             break;
-        double c = vold * sqrt((double)j / GM_DSMC_LEVEL_BINS);
-        double sum = c * (double)(N - room) + vmax * (double)room;
+        double c2 = vold * sqrt((double)j2 / GM_DSMC_LEVEL_BINS);
+        double sum = c2 * (double)(N - room2) + vmax * (double)room2;
         if (sum < best_sum) {
             best_sum = sum;
-            best = j;
+            best1 = 0;
+            best2 = j2;
+        }
+        for (size_t j1 = j2 - 1; j1 >= 1; j1--) {
+            size_t room1 = level_room(above[j1] - above[j2]);
+            if (room1 + room2 >= N)
+                break;
+            double c1 = vold * sqrt((double)j1 / GM_DSMC_LEVEL_BINS);
+            sum = c1 * (double)(N - room1 - room2) + c2 * (double)room1 + vmax * (double)room2;
+            if (sum < best_sum) {
+                best_sum = sum;
+                best1 = j1;
+                best2 = j2;
+            }
         }
     }
-    if (best == 0)
+    if (best2 == 0)
         return;
-    double c = vold * sqrt((double)best / GM_DSMC_LEVEL_BINS);
-    double c2 = c * c;
-    /* partition: speeds^2 <= c2 first */
-    size_t lo = b0, hi = b0 + N;
-    while (lo < hi) {
-        if (speed2(rep, lo) <= c2)
-            lo++;
-        else if (speed2(rep, hi - 1) > c2)
-            hi--;
-        else
-            swap_particles(rep, lo++, --hi);
+    double c1 = best1 ? vold * sqrt((double)best1 / GM_DSMC_LEVEL_BINS) : 0.0;
+    double c2 = vold * sqrt((double)best2 / GM_DSMC_LEVEL_BINS);
+    /* speeds^2 <= c2^2 first, the rest last; then the first part split at
+     * c1^2 (two partitions swap only misplaced particles) */
+    size_t hi = partition_speeds(rep, b0, b0 + N, c2 * c2);
+    size_t lo = best1 ? partition_speeds(rep, b0, hi, c1 * c1) : b0;
+    size_t n1 = hi - lo, n2 = b0 + N - hi;
+    size_t room2 = level_room(n2);
+    if (room2 >= N)
+        return;
+    start[2] = b0 + N - room2;
+    if (best1) {
+        size_t room1 = level_room(n1);
+        start[1] = start[2] - b0 > room1 ? start[2] - room1 : b0;
+        c[0] = c1;
     }
-    size_t fast = b0 + N - lo, room = fast + fast / 4 + 8;
-    rep->nslow[k] = room < N ? N - room : 0;
-    rep->vslow[k] = rep->nslow[k] > 0 ? c : 0;
+    c[1] = c2;
 }
 
-/* After the particle at position p of species k changed velocity (its speed
- * now sqrt(s2)): if it is
- * in the slow block and now too fast for it, it swaps places with a slow
- * particle of the fast block (searched from the species' cursor, at most
- * GM_DSMC_SEARCH_TRIES places); when none is found, the fast block grows
- * by a quarter (at least GM_DSMC_SEARCH_TRIES places: a gas whose speeds
- * grow, e.g. from its spin, fills the fast block quickly) and the majorant's
- * table changes (rep->dirty).  Returns the position the particle left p
- * for, or SIZE_MAX when it stayed. */
-static inline size_t settle_level(gm_dsmc_replica *rep, size_t k, size_t p, double s2)
+/* Exchanges the particles at p and q and follows the one that *track
+ * points at (NULL: none). */
+static inline void swap_tracked(gm_dsmc_replica *rep, size_t p, size_t q, size_t *track)
 {
-    size_t b0 = rep->base[k], ns = rep->nslow[k];
-    double c = rep->vslow[k];
-    /* one branch, rarely taken (both tests are coin tosses apart) */
-    if (__builtin_expect(!((p < b0 + ns) & (s2 > c * c)), 1))
-        return SIZE_MAX;
-    size_t nf = rep->count[k] - ns, cur = rep->cursor[k];
-    for (size_t tries = 0; tries < nf && tries < GM_DSMC_SEARCH_TRIES; tries++) {
-        size_t q = b0 + ns + cur;
-        cur = cur + 1 == nf ? 0 : cur + 1;
-        if (!(speed2(rep, q) > c * c)) {
-            rep->cursor[k] = cur;
-            swap_particles(rep, p, q);
-            return q;
+    swap_particles(rep, p, q);
+    if (track != NULL)
+        *track = *track == p ? q : *track == q ? p : *track;
+}
+
+/* After the particle at position p of species k changed velocity (its
+ * speed now sqrt(s2)): while it is too fast for its block l (below the
+ * top), it moves up one block, swapping places with a particle of block
+ * l + 1 slow enough for block l (searched from that block's cursor, at
+ * most GM_DSMC_SEARCH_TRIES places); when none is found, block l + 1 grows
+ * by a quarter (at least GM_DSMC_SEARCH_TRIES places) at the expense of
+ * block l -- a gas whose speeds grow, e.g. from its spin, fills the upper
+ * blocks quickly -- and the majorant's table changes (rep->dirty).  The
+ * position *track (NULL: none) follows its particle through the swaps. */
+GM_DSMC_CLONES static void settle_level(gm_dsmc_replica *rep, size_t k, size_t p, double s2,
+                                        size_t *track)
+{
+    enum { L = GM_DSMC_LEVELS };
+    size_t *start = rep->lv_start + k * (L + 1);
+    const double *c = rep->lv_c + k * (L - 1);
+    size_t l = 0;
+    while (l < L - 1 && p >= start[l + 1])
+        l++;
+    for (; l < L - 1 && s2 > c[l] * c[l]; l++) {
+        size_t lo = start[l + 1], n_up = start[l + 2] - lo, *cur = &rep->lv_cur[k * L + l + 1];
+        double lim = c[l] * c[l];
+        size_t q = SIZE_MAX, at = *cur < n_up ? *cur : 0; /* blocks may have shrunk */
+        for (size_t tries = 0; tries < n_up && tries < GM_DSMC_SEARCH_TRIES; tries++) {
+            size_t r = lo + at;
+            at = at + 1 == n_up ? 0 : at + 1;
+            if (!(speed2(rep, r) > lim)) {
+                q = r;
+                break;
+            }
         }
+        *cur = at;
+        if (q != SIZE_MAX) {
+            swap_tracked(rep, p, q, track);
+            p = q;
+            continue;
+        }
+        /* block l + 1 is (nearly) full of its own particles: it grows */
+        size_t last = lo - 1, n_here = lo - start[l];
+        size_t grow = n_up / 4 > GM_DSMC_SEARCH_TRIES ? n_up / 4 : GM_DSMC_SEARCH_TRIES;
+        if (grow > n_here)
+            grow = n_here;
+        if (last != p)
+            swap_tracked(rep, p, last, track);
+        p = last;
+        start[l + 1] = lo - grow;
+        *cur = 0;
+        rep->dirty = 1;
     }
-    /* the fast block is (nearly) full of fast particles: it grows */
-    size_t q = b0 + ns - 1, grow = nf / 4 > GM_DSMC_SEARCH_TRIES ? nf / 4 : GM_DSMC_SEARCH_TRIES;
-    if (q != p)
-        swap_particles(rep, p, q);
-    rep->nslow[k] = ns > grow ? ns - grow : 0;
-    if (rep->nslow[k] == 0)
-        rep->vslow[k] = 0;
-    rep->cursor[k] = 0;
-    rep->dirty = 1;
-    return q != p ? q : SIZE_MAX;
 }
 
 /* Recomputes every vmax exactly from the particles. */
@@ -770,34 +884,32 @@ static void rescan(gm_dsmc_replica *rep)
 }
 
 /* One sub-class of the species majorant: class c, particles a in [ba, ba +
- * na) with bound Ua, b in [bb, bb + nb) with bound Ub (bb = ba: the pairs
- * within one block, each once). */
-static void add_sub(gm_dsmc_replica *rep, size_t c, size_t ba, size_t na, double Ua, size_t bb,
-                    size_t nb, double Ub)
+ * na) of level la with bound Ua, b in [bb, bb + nb) of level lb with bound
+ * Ub (bb = ba: the pairs within one block, each once). */
+static void add_sub(gm_dsmc_replica *rep, size_t c, size_t ba, size_t na, double Ua, size_t la,
+                    size_t bb, size_t nb, double Ub, size_t lb)
 {
+    enum { L = GM_DSMC_LEVELS };
     const gm_dsmc_class *cl = &rep->cls[c];
     size_t k = cl->k, i = cl->i;
     double fk = rep->vmax[k] * rep->vmax[k], fi = rep->vmax[i] * rep->vmax[i];
-    double sk = rep->vslow[k] * rep->vslow[k], si = rep->vslow[i] * rep->vslow[i];
-    /* a block is slow when it starts at its species' base and has nslow
-     * particles (the slow block comes first) */
-    int slow_a = ba == rep->base[k] && na == rep->nslow[k] && na > 0;
-    int slow_b = bb == rep->base[i] && nb == rep->nslow[i] && nb > 0;
+    double ck = la < L - 1 ? rep->lv_c[k * (L - 1) + la] : 0.0;
+    double ci = lb < L - 1 ? rep->lv_c[i * (L - 1) + lb] : 0.0;
     int same = ba == bb;
     double pairs = same ? 0.5 * (double)na * (double)(na - 1) : (double)na * (double)nb;
     if (!(pairs > 0))
         return;
+    rep->aprob[rep->n_sub] = cl->per_pair * pairs * (Ua + Ub); /* the rate, until normalised */
     gm_dsmc_hot *h = &rep->hot[rep->n_sub++];
-    h->prob = cl->per_pair * pairs * (Ua + Ub); /* the rate, until normalised */
-    h->vsum = Ua + Ub;
+    h->vsum32 = (Ua + Ub) * 0x1p-32;
     h->base_a = (uint32_t)ba;
     h->n_a = (uint32_t)na;
     h->base_b = (uint32_t)bb;
     h->n_b = (uint32_t)(same ? na - 1 : nb);
     h->adj = same ? 1u : 0u;
     h->cls = (uint32_t)c;
-    h->thr_a = slow_a ? fmin(sk, fk) : fk;
-    h->thr_b = cl->one_sided ? INFINITY : slow_b ? fmin(si, fi) : fi;
+    h->thr_a = la < L - 1 ? fmin(ck * ck, fk) : fk;
+    h->thr_b = cl->one_sided ? INFINITY : lb < L - 1 ? fmin(ci * ci, fi) : fi;
 }
 
 /* The species majorant's table: every class split by the speed level of
@@ -806,43 +918,41 @@ static void add_sub(gm_dsmc_replica *rep, size_t c, size_t ba, size_t na, double
  * one larger sub-class, alias[j]). */
 static void rebuild_levels(gm_dsmc_replica *rep)
 {
+    enum { L = GM_DSMC_LEVELS };
     rep->n_sub = 0;
     for (size_t c = 0; c < rep->n_cls; c++) {
         const gm_dsmc_class *cl = &rep->cls[c];
         size_t k = cl->k, i = cl->i;
-        size_t sk = rep->nslow[k], si = rep->nslow[i];
-        double Usk = rep->vslow[k] * GM_DSMC_VMAX_SLACK, Ufk = rep->vmax[k];
-        double Usi = rep->vslow[i] * GM_DSMC_VMAX_SLACK, Ufi = rep->vmax[i];
-        size_t bk = rep->base[k], bi = rep->base[i];
-        size_t fk = rep->count[k] - sk, fi = rep->count[i] - si;
-        if (cl->self) {
-            add_sub(rep, c, bk, sk, Usk, bk, sk, Usk);
-            add_sub(rep, c, bk, sk, Usk, bk + sk, fk, Ufk);
-            add_sub(rep, c, bk + sk, fk, Ufk, bk + sk, fk, Ufk);
-        } else {
-            add_sub(rep, c, bk, sk, Usk, bi, si, Usi);
-            add_sub(rep, c, bk, sk, Usk, bi + si, fi, Ufi);
-            add_sub(rep, c, bk + sk, fk, Ufk, bi, si, Usi);
-            add_sub(rep, c, bk + sk, fk, Ufk, bi + si, fi, Ufi);
+        const size_t *sk = rep->lv_start + k * (L + 1), *si = rep->lv_start + i * (L + 1);
+        for (size_t la = 0; la < L; la++) {
+            double Ua =
+                la < L - 1 ? rep->lv_c[k * (L - 1) + la] * GM_DSMC_VMAX_SLACK : rep->vmax[k];
+            for (size_t lb = cl->self ? la : 0; lb < L; lb++) {
+                double Ub =
+                    lb < L - 1 ? rep->lv_c[i * (L - 1) + lb] * GM_DSMC_VMAX_SLACK : rep->vmax[i];
+                add_sub(rep, c, sk[la], sk[la + 1] - sk[la], Ua, la, si[lb], si[lb + 1] - si[lb],
+                        Ub, lb);
+            }
         }
     }
     size_t m = rep->n_sub;
     gm_dsmc_hot *hot = rep->hot;
+    double *prob = rep->aprob;
     double sum = 0;
     for (size_t j = 0; j < m; j++)
-        sum += hot[j].prob;
+        sum += prob[j];
     rep->rate = sum;
     if (!(sum > 0))
         return;
     /* Vose: scaled shares q_j = m w_j / sum; small ones (< 1) are topped up
      * by large ones.  The two work lists live in the pad and alias fields. */
     for (size_t j = 0; j < m; j++) {
-        hot[j].prob *= (double)m / sum;
+        prob[j] *= (double)m / sum;
         hot[j].alias = (uint32_t)j;
     }
     size_t small = SIZE_MAX, large = SIZE_MAX; /* linked through pad */
     for (size_t j = m; j-- > 0;) {
-        size_t *list = hot[j].prob < 1.0 ? &small : &large;
+        size_t *list = prob[j] < 1.0 ? &small : &large;
         hot[j].pad = (uint32_t)(*list == SIZE_MAX ? UINT32_MAX : *list);
         *list = j;
     }
@@ -850,8 +960,8 @@ static void rebuild_levels(gm_dsmc_replica *rep)
         size_t s_ = small, l = large;
         small = hot[s_].pad == UINT32_MAX ? SIZE_MAX : hot[s_].pad;
         hot[s_].alias = (uint32_t)l;
-        hot[l].prob -= 1.0 - hot[s_].prob;
-        if (hot[l].prob < 1.0) { /* l moves to the small list */
+        prob[l] -= 1.0 - prob[s_];
+        if (prob[l] < 1.0) { /* l moves to the small list */
             large = hot[l].pad == UINT32_MAX ? SIZE_MAX : hot[l].pad;
             hot[l].pad = (uint32_t)(small == SIZE_MAX ? UINT32_MAX : small);
             small = l;
@@ -859,20 +969,39 @@ static void rebuild_levels(gm_dsmc_replica *rep)
     }
     /* what is left (1 up to rounding) takes its whole cell */
     for (; large != SIZE_MAX; large = hot[large].pad == UINT32_MAX ? SIZE_MAX : hot[large].pad)
-        hot[large].prob = 2.0;
+        prob[large] = 2.0;
     for (; small != SIZE_MAX; small = hot[small].pad == UINT32_MAX ? SIZE_MAX : hot[small].pad)
-        hot[small].prob = 2.0;
+        prob[small] = 2.0;
+    /* the cell's own share as an integer threshold for sub_of32 */
+    for (size_t j = 0; j < m; j++)
+        hot[j].cut = !(prob[j] > 0)   ? 0
+                     : prob[j] >= 1.0 ? (uint64_t)1 << 32
+                                      : (uint64_t)ceil(prob[j] * 0x1p32);
 }
 
 /* The sub-class of the species majorant that the uniform x in [0, 1)
  * picks (alias table of m = dm entries; 32-bit conversions, m < 2^31). */
-static inline uint32_t sub_of(const gm_dsmc_hot *hot, uint32_t m, double dm, double x)
+static inline uint32_t sub_of(const gm_dsmc_hot *hot, const double *prob, uint32_t m, double dm,
+                              double x)
 {
     double y = x * dm;
     uint32_t j = (uint32_t)(int32_t)y;
     j = j < m ? j : m - 1;
     /* without a branch: which of the two is taken is a coin toss */
-    uint32_t own = 0u - (uint32_t)(y - (double)(int32_t)j < hot[j].prob);
+    uint32_t own = 0u - (uint32_t)(y - (double)(int32_t)j < prob[j]);
+    return (j & own) | (hot[j].alias & ~own);
+}
+
+/* The same for the 32-bit uniform u 2^-32, in integers: y = u m is exact,
+ * its high 32 bits are the cell j and its low 32 bits the fraction within
+ * the cell times 2^32, so that "fraction < prob" is "low < ceil(prob
+ * 2^32)" (cut): the very decisions of sub_of at x = u 2^-32, without a
+ * conversion to or from floating point. */
+static inline uint32_t sub_of32(const gm_dsmc_hot *hot, uint32_t m, uint32_t u)
+{
+    uint64_t y = (uint64_t)u * m;
+    uint32_t j = (uint32_t)(y >> 32);
+    uint32_t own = 0u - (uint32_t)((uint64_t)(uint32_t)y < hot[j].cut);
     return (j & own) | (hot[j].alias & ~own);
 }
 
@@ -1075,7 +1204,8 @@ static inline void draw_pair(gm_rng *rng, const gm_dsmc_hot *h, size_t *a, size_
  * when t is reached (returns 0), the bounds changed (a collision raised a
  * vmax), a rescan is due, or the budget is spent (returns 1); *used counts
  * the loop's turns. */
-static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64_t *used)
+GM_DSMC_CLONES static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget,
+                                        uint64_t *used)
 {
     gm_rng rng = rep->rng;
     const gm_dsmc_class *cls = rep->cls;
@@ -1099,7 +1229,7 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
             pa[q] = rep->next_a[q];
             pb[q] = rep->next_b[q];
         } else {
-            pc[q] = sub_of(hot, n_sub, dn_sub, gm_rng_uniform(&rng));
+            pc[q] = sub_of(hot, rep->aprob, n_sub, dn_sub, gm_rng_uniform(&rng));
             draw_pair(&rng, &hot[pc[q]], &pa[q], &pb[q]);
         }
     }
@@ -1128,29 +1258,34 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
             thr = capped ? GM_DSMC_CLOCK_CAP : x;
         }
         size_t cc = pc[slot], a = pa[slot], b = pb[slot];
-        double bound = hot[cc].vsum;
+        double bound = hot[cc].vsum32;
         uint64_t xs;
         /* a new candidate in its place, requested from memory now */
         {
             xs = gm_rng_next(&rng); /* new sub-class (high half), acceptance (low) */
-            size_t na, nb,
-                nc = n_sub == 1 ? 0
-                                : sub_of(hot, n_sub, dn_sub, gm_rng_unit32((uint32_t)(xs >> 32)));
+            size_t na, nb, nc = sub_of32(hot, n_sub, (uint32_t)(xs >> 32));
             draw_pair(&rng, &hot[nc], &na, &nb);
+            /* a velocity (24 bytes) straddles two cache lines at one
+             * position in four: both lines */
             __builtin_prefetch(v[na].c);
+            __builtin_prefetch(v[na].c + 2);
             __builtin_prefetch(v[nb].c);
+            __builtin_prefetch(v[nb].c + 2);
             __builtin_prefetch(&st[na]);
             __builtin_prefetch(&st[nb]);
             pc[slot] = nc;
             pa[slot] = na;
             pb[slot] = nb;
-            slot = slot + 1 == GM_DSMC_AHEAD ? 0 : slot + 1;
+            slot = (slot + 1) % GM_DSMC_AHEAD; /* a mask for a power of 2 */
         }
 
         const double *va = v[a].c, *vb = v[b].c;
-        double u[3] = {va[0] - vb[0], va[1] - vb[1], va[2] - vb[2]};
-        double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-        bound *= gm_rng_unit32((uint32_t)xs);
+        /* x and y in the two lanes of a vector (the same sums in the same
+         * order as three scalars) */
+        gm_v2d uxy = load2(va) - load2(vb), uxy2 = uxy * uxy;
+        double u[3] = {uxy[0], uxy[1], va[2] - vb[2]};
+        double u2 = uxy2[0] + uxy2[1] + u[2] * u[2];
+        bound *= (double)(uint32_t)xs; /* (U_a + U_b) times a 32-bit uniform */
         if (!(bound * bound < u2))
             continue; /* rejected: a pseudo-event of the majorant */
 
@@ -1177,15 +1312,19 @@ static int species_burst(gm_dsmc_replica *rep, double t, uint64_t budget, uint64
          * particle with its speed); nothing to do (most collisions) when
          * both are within their blocks' thresholds */
         double s2a = speed2(rep, a), s2b = speed2(rep, b);
-        if (__builtin_expect((s2a > hot[cc].thr_a) | (s2b > hot[cc].thr_b), 0)) {
-            if (!cl->one_sided)
-                raise_vmax(rep, cl->i, s2b);
-            raise_vmax(rep, cl->k, s2a);
+        int up_a = s2a > hot[cc].thr_a, up_b = s2b > hot[cc].thr_b;
+        if (__builtin_expect(up_a | up_b, 0)) {
             /* the levels: a particle too fast for its block changes places
-             * (b may be the one a changes places with: then b is now at a) */
-            size_t moved = settle_level(rep, cl->k, a, s2a);
-            if (!cl->one_sided)
-                settle_level(rep, cl->i, moved == b ? a : b, s2b);
+             * (b may be one of those a changes places with: b follows) */
+            size_t at_b = b;
+            if (up_a) {
+                raise_vmax(rep, cl->k, s2a);
+                settle_level(rep, cl->k, a, s2a, &at_b);
+            }
+            if (up_b) { /* never for a tracer pair's host (thr_b infinite) */
+                raise_vmax(rep, cl->i, s2b);
+                settle_level(rep, cl->i, at_b, s2b, NULL);
+            }
             if (rep->dirty) {
                 /* the clock folds at this collision's time */
                 t0 = now;
@@ -1418,21 +1557,16 @@ uint64_t gm_dsmc_replica_collisions(const gm_dsmc_replica *rep) { return rep->co
 
 uint64_t gm_dsmc_replica_candidates(const gm_dsmc_replica *rep) { return rep->candidates; }
 
-/* Two particles' component c of an array of gm_vec3 (or of gm_state's
- * first fields) in the two lanes of a vector. */
-static inline gm_v2d lanes(const double *p, const double *q)
-{
-    gm_v2d r = {p[0], q[0]};
-    return r;
-}
-
 /* The observables' one pass over the particles; moments (NULL: not
  * wanted) gets the cumulants of dsmc_moments.h.  Inlined into both callers,
- * so that the test of moments leaves the loop.  Particles a and a + 1 in
- * the two lanes of a vector (each lane sums every other particle, the lanes
- * are added at the end: a fixed order, whatever the threads or ranks),
- * which halves the arithmetic instructions of a pass that costs, at 40
- * observations, a sixth of a simulation's instructions. */
+ * so that the test of moments leaves the loop.  Particles a .. a + 3 in
+ * the four lanes of a vector (each lane sums every fourth particle, the
+ * lanes are added at the end, then the last particles one by one: a fixed
+ * order, whatever the threads, ranks or copy of the loops), which divides
+ * the arithmetic instructions of the pass by four in the AVX2 copy (by two
+ * on the baseline); at 40 observations it costs a tenth of a simulation's
+ * instructions (binary, 60 000 particles: 80 a collision with two lanes,
+ * 58 with four). */
 static inline __attribute__((always_inline)) void observe(const gm_dsmc_replica *rep, double *T_tr,
                                                           double *T_rot, double *msd, double *vacf,
                                                           double *moments)
@@ -1441,38 +1575,50 @@ static inline __attribute__((always_inline)) void observe(const gm_dsmc_replica 
     const gm_vec3 *vel = rep->v, *vel0 = rep->v0;
     const gm_state *st = rep->st;
     double now = rep->time;
-    const gm_v2d now2 = {now, now}, half = {0.5, 0.5}, three_halves = {1.5, 1.5};
+    const gm_v4d now4 = {now, now, now, now}, half = {0.5, 0.5, 0.5, 0.5},
+                 three_halves = {1.5, 1.5, 1.5, 1.5};
     for (size_t k = 0; k < rep->n; k++) {
         size_t b0 = rep->base[k], N = rep->count[k], a = b0;
-        gm_v2d sv = {0, 0}, sw = {0, 0}, sr = {0, 0}, sc = {0, 0};
-        gm_v2d v4 = {0, 0}, w4 = {0, 0}, vw = {0, 0}, p2 = {0, 0};
-        for (; a + 1 < b0 + N; a += 2) {
-            const double *va = vel[a].c, *vb = vel[a + 1].c;
-            const double *ua = vel0[a].c, *ub = vel0[a + 1].c;
-            const gm_state *ta = &st[a], *tb = &st[a + 1];
-            gm_v2d dt = now2 - (gm_v2d){ta->t, tb->t};
-            gm_v2d vx = lanes(va, vb), vy = lanes(va + 1, vb + 1), vz = lanes(va + 2, vb + 2);
-            gm_v2d wx = lanes(ta->w, tb->w), wy = lanes(ta->w + 1, tb->w + 1),
-                   wz = lanes(ta->w + 2, tb->w + 2);
-            gm_v2d rx = lanes(ta->R, tb->R) + vx * dt, ry = lanes(ta->R + 1, tb->R + 1) + vy * dt,
-                   rz = lanes(ta->R + 2, tb->R + 2) + vz * dt;
-            gm_v2d c2 = vx * vx + vy * vy + vz * vz, s2 = wx * wx + wy * wy + wz * wz;
+        gm_v4d sv = {0, 0, 0, 0}, sw = sv, sr = sv, sc = sv;
+        gm_v4d v4 = sv, w4 = sv, vw = sv, p2 = sv;
+        for (; a + 3 < b0 + N; a += 4) {
+            const double *v_0 = vel[a].c, *v_1 = vel[a + 1].c, *v_2 = vel[a + 2].c,
+                         *v_3 = vel[a + 3].c;
+            const double *u_0 = vel0[a].c, *u_1 = vel0[a + 1].c, *u_2 = vel0[a + 2].c,
+                         *u_3 = vel0[a + 3].c;
+            const gm_state *t_0 = &st[a], *t_1 = &st[a + 1], *t_2 = &st[a + 2], *t_3 = &st[a + 3];
+#define GM_LANES4(x0, x1, x2, x3, c) ((gm_v4d){(x0)[c], (x1)[c], (x2)[c], (x3)[c]})
+            gm_v4d dt = now4 - (gm_v4d){t_0->t, t_1->t, t_2->t, t_3->t};
+            gm_v4d vx = GM_LANES4(v_0, v_1, v_2, v_3, 0), vy = GM_LANES4(v_0, v_1, v_2, v_3, 1),
+                   vz = GM_LANES4(v_0, v_1, v_2, v_3, 2);
+            gm_v4d wx = GM_LANES4(t_0->w, t_1->w, t_2->w, t_3->w, 0),
+                   wy = GM_LANES4(t_0->w, t_1->w, t_2->w, t_3->w, 1),
+                   wz = GM_LANES4(t_0->w, t_1->w, t_2->w, t_3->w, 2);
+            gm_v4d rx = GM_LANES4(t_0->R, t_1->R, t_2->R, t_3->R, 0) + vx * dt,
+                   ry = GM_LANES4(t_0->R, t_1->R, t_2->R, t_3->R, 1) + vy * dt,
+                   rz = GM_LANES4(t_0->R, t_1->R, t_2->R, t_3->R, 2) + vz * dt;
+            gm_v4d c2 = vx * vx + vy * vy + vz * vz, s2 = wx * wx + wy * wy + wz * wz;
             sv += c2;
             sw += s2;
             sr += rx * rx + ry * ry + rz * rz;
-            sc += vx * lanes(ua, ub) + vy * lanes(ua + 1, ub + 1) + vz * lanes(ua + 2, ub + 2);
+            sc += vx * GM_LANES4(u_0, u_1, u_2, u_3, 0) + vy * GM_LANES4(u_0, u_1, u_2, u_3, 1) +
+                  vz * GM_LANES4(u_0, u_1, u_2, u_3, 2);
+#undef GM_LANES4
             if (moments) {
-                gm_v2d d = vx * wx + vy * wy + vz * wz;
+                gm_v4d d = vx * wx + vy * wy + vz * wz;
                 v4 += c2 * c2;
                 w4 += s2 * s2;
                 vw += c2 * s2;
                 p2 += three_halves * d * d - half * c2 * s2;
             }
         }
-        gm_dsmc_moment_sums ms = {sv[0] + sv[1], v4[0] + v4[1], sw[0] + sw[1],
-                                  w4[0] + w4[1], vw[0] + vw[1], p2[0] + p2[1]};
-        double sr1 = sr[0] + sr[1], sc1 = sc[0] + sc[1];
-        if (a < b0 + N) { /* an odd count: the last particle */
+        /* the lanes in a fixed order, then the last particles one by one */
+#define GM_HSUM4(x) (((x)[0] + (x)[1]) + ((x)[2] + (x)[3]))
+        gm_dsmc_moment_sums ms = {GM_HSUM4(sv), GM_HSUM4(v4), GM_HSUM4(sw),
+                                  GM_HSUM4(w4), GM_HSUM4(vw), GM_HSUM4(p2)};
+        double sr1 = GM_HSUM4(sr), sc1 = GM_HSUM4(sc);
+#undef GM_HSUM4
+        for (; a < b0 + N; a++) {
             const double *v = vel[a].c, *v0 = vel0[a].c;
             const gm_state *s = &st[a];
             double dt = now - s->t, r[3];
@@ -1512,17 +1658,27 @@ static double block_vmax(const gm_dsmc_replica *rep, size_t p, size_t n)
 
 size_t gm_dsmc_replica_check(const gm_dsmc_replica *rep)
 {
+    enum { L = GM_DSMC_LEVELS };
     size_t bad = 0;
     for (size_t k = 0; k < rep->n; k++) {
-        size_t b0 = rep->base[k], N = rep->count[k], ns = rep->binned ? 0 : rep->nslow[k];
+        size_t b0 = rep->base[k], N = rep->count[k];
+        const size_t *start = rep->lv_start + k * (L + 1);
+        const double *c = rep->lv_c + k * (L - 1);
+        if (!rep->binned) /* the blocks tile the species' positions in order */
+            for (size_t l = 0; l < L; l++)
+                bad += start[l] > start[l + 1] || (l == 0 && start[0] != b0) ||
+                       (l == L - 1 && start[L] != b0 + N);
         for (size_t a = b0; a < b0 + N; a++) {
             /* the tests the loop itself makes */
             double s2 = speed2(rep, a);
             bad += s2 > rep->vmax[k] * rep->vmax[k];
-            if (rep->binned)
+            if (rep->binned) {
                 bad += sqrt(s2) > rep->edge[k * GM_DSMC_BINS + rep->bin[a]];
-            else if (a < b0 + ns)
-                bad += s2 > rep->vslow[k] * rep->vslow[k];
+                continue;
+            }
+            for (size_t l = 0; l < L - 1; l++)
+                if (a >= start[l] && a < start[l + 1])
+                    bad += s2 > c[l] * c[l];
         }
     }
     if (rep->binned || rep->dirty)
@@ -1531,7 +1687,7 @@ size_t gm_dsmc_replica_check(const gm_dsmc_replica *rep)
         const gm_dsmc_hot *h = &rep->hot[j];
         double ma = block_vmax(rep, h->base_a, h->n_a);
         double mb = block_vmax(rep, h->base_b, h->n_b + h->adj);
-        bad += ma + mb > h->vsum;
+        bad += ma + mb > h->vsum32 * 0x1p32;
     }
     return bad;
 }
@@ -1749,7 +1905,7 @@ static int warm_up(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *err)
 }
 
 /* Runs replica r to the last time, storing its observables. */
-static int run_replica(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *err)
+GM_DSMC_CLONES static int run_replica(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *err)
 {
     const gm_dsmc_params *p = run->p;
     size_t n = p->mix->n, nt = p->n_times;
@@ -1796,7 +1952,7 @@ static int run_replica(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *er
     return GM_OK;
 }
 
-static void *run_worker(void *arg)
+GM_DSMC_CLONES static void *run_worker(void *arg)
 {
     gm_run *run = arg;
     gm_error err;
