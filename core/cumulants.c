@@ -28,28 +28,31 @@
  * and each form is a sum of one term per group.  The moments of a sum of
  * independent groups are the coefficients of the product of the groups'
  * truncated moment generating polynomials sum_n <Q_a^n>/n! t^n, so each
- * group is averaged on its own, four-dimensional, product rule: DEG = 4
- * means degree <= 8 in each variable, for which 5-point Gauss-Hermite rules
- * are exact.  The kernel Theta(g_z) g_z is carried by the z group: with
- * g = v1z - v2z and H = (th_i v1z + th_k v2z)/(th_k + th_i) (independent
- * Gaussians), Theta(t) t = (|t| + t)/2 of the standardised t = g/s_g is
- * integrated exactly by a 5-point generalised Gauss-Hermite rule with
- * weight |t| e^{-t^2/2} plus the ordinary rule applied to t p(t).  The x
- * and y groups are equal in law (a quarter turn about e), so their
+ * group is averaged on its own, four-dimensional, product rule.  The
+ * products of two cumulants (one of each particle: weights of degree 2 in
+ * each particle's forms) times the fourth moments need DEG = 6, degree
+ * <= 12 in each variable, for which 7-point Gauss-Hermite rules are exact.  The kernel Theta(g_z)
+ * g_z is carried by the z group: with g = v1z - v2z and H = (th_i v1z + th_k v2z)/(th_k + th_i)
+ * (independent Gaussians), Theta(t) t = (|t| + t)/2 of the standardised t = g/s_g is integrated
+ * exactly by a 5-point generalised Gauss-Hermite rule with weight |t| e^{-t^2/2} plus the ordinary
+ * rule applied to t p(t).  The x and y groups are equal in law (a quarter turn about e), so their
  * polynomial is computed once and squared. */
-#define DEG 4
+#define DEG 6
 #define NV 6
 #define BASE (DEG + 1)
-#define NCODE 15625 /* BASE^NV */
-#define NRULE 5
+#define NCODE 117649 /* BASE^NV */
+#define NMONO 924    /* monomials of degree <= DEG in NV variables */
+#define NRULE 7
 
 typedef struct poly_index {
-    int n;                   /* number of monomials of degree <= DEG */
-    int code[256];           /* base-BASE exponent codes, ascending */
-    int deg[256];            /* total degree */
-    int pred[256], var[256]; /* monomial = pred * Q[var] * inv_expo */
-    double inv_expo[256];
-    double fact[256];   /* prod n_j! */
+    int n;                       /* number of monomials of degree <= DEG */
+    int code[NMONO];             /* base-BASE exponent codes, ascending */
+    int deg[NMONO];              /* total degree */
+    int pred[NMONO], var[NMONO]; /* monomial = pred * Q[var] * inv_expo */
+    double inv_expo[NMONO];
+    double fact[NMONO]; /* prod n_j! */
+    int by_deg[NMONO];  /* positions ordered by degree */
+    int upto[DEG + 1];  /* monomials of degree <= d: by_deg[0 .. upto[d]) */
     short where[NCODE]; /* code -> position, -1 when above DEG */
 } poly_index;
 
@@ -94,6 +97,13 @@ static void index_build(poly_index *ix)
             ix->inv_expo[p] = 0.0;
         }
     }
+    int m = 0;
+    for (int d = 0; d <= DEG; d++) {
+        for (int p = 0; p < ix->n; p++)
+            if (ix->deg[p] == d)
+                ix->by_deg[m++] = p;
+        ix->upto[d] = m;
+    }
 }
 
 /* acc += w * Q^n / n! for every monomial n. */
@@ -114,8 +124,10 @@ static void poly_mul(const poly_index *ix, const double *a, const double *b, dou
     for (int p = 0; p < ix->n; p++) {
         if (a[p] == 0.0)
             continue;
-        for (int q = 0; q < ix->n; q++) {
-            if (ix->deg[p] + ix->deg[q] > DEG || b[q] == 0.0)
+        int lim = ix->upto[DEG - ix->deg[p]];
+        for (int j = 0; j < lim; j++) {
+            int q = ix->by_deg[j];
+            if (b[q] == 0.0)
                 continue;
             /* digits cannot carry: each is <= DEG when the degrees add up */
             c[ix->where[ix->code[p] + ix->code[q]]] += a[p] * b[q];
@@ -283,14 +295,20 @@ static int psi_terms(int psi, term *d)
 typedef struct pair_work {
     poly_index ix;
     rules r;
-    double gx[256], gz[256], gxx[256], M[256], mono[256], gs1[256], gs2[256], tmp[256];
+    double gx[NMONO], gz[NMONO], gxx[NMONO], M[NMONO], mono[NMONO], gs1[NMONO], gs2[NMONO],
+        tmp[NMONO];
 } pair_work;
 
+/* P as gm_cumulants_pair; PB (NULL: not computed) as
+ * gm_cumulants_pair_products. */
 static void pair_eval(pair_work *pw, const gm_mixture *mix, size_t k, size_t i, const double *T_tr,
-                      const double *T_rot, double P[GM_CUM_N_PSI][GM_CUM_N_W])
+                      const double *T_rot, double P[GM_CUM_N_PSI][GM_CUM_N_W],
+                      double PB[GM_CUM_N_PSI][3][3])
 {
     size_t n = mix->n, p = k * n + i;
     memset(P, 0, sizeof(double) * GM_CUM_N_PSI * GM_CUM_N_W);
+    if (PB != NULL)
+        memset(PB, 0, sizeof(double) * GM_CUM_N_PSI * 9);
     if (mix->nu_coef[p] == 0.0)
         return;
     pair_consts pc;
@@ -373,6 +391,18 @@ static void pair_eval(pair_work *pw, const gm_mixture *mix, size_t k, size_t i, 
             int nt = term_product(w, nw, d, nd, t);
             P[psi][wi] = expect(ix, pw->M, t, nt);
         }
+        /* the products: a cumulant of particle 1 times one of particle 2 */
+        for (int q = 0; PB != NULL && q < 3; q++)
+            for (int q2 = 0; q2 < 3; q2++) {
+                if ((q > 0 && pc.s_k == 0) || (q2 > 0 && pc.s_i == 0))
+                    continue;
+                term w1[4], w2[4], w12[16], t2[32];
+                int n1 = weight_terms(GM_CUM_W_A20_1 + q, w1);
+                int n2 = weight_terms(GM_CUM_W_A20_2 + q2, w2);
+                int n12 = term_product(w1, n1, w2, n2, w12);
+                int nt = term_product(w12, n12, d, nd, t2);
+                PB[psi][q][q2] = expect(ix, pw->M, t2, nt);
+            }
     }
 }
 
@@ -399,7 +429,22 @@ void gm_cumulants_pair(const gm_mixture *mix, size_t k, size_t i, const double *
                 P[a][b] = NAN;
         return;
     }
-    pair_eval(pw, mix, k, i, T_tr, T_rot, P);
+    pair_eval(pw, mix, k, i, T_tr, T_rot, P, NULL);
+    free(pw);
+}
+
+void gm_cumulants_pair_products(const gm_mixture *mix, size_t k, size_t i, const double *T_tr,
+                                const double *T_rot, double PB[GM_CUM_N_PSI][3][3])
+{
+    double P[GM_CUM_N_PSI][GM_CUM_N_W];
+    pair_work *pw = pair_work_alloc();
+    if (pw == NULL) {
+        for (int a = 0; a < GM_CUM_N_PSI; a++)
+            for (int q = 0; q < 9; q++)
+                PB[a][q / 3][q % 3] = NAN;
+        return;
+    }
+    pair_eval(pw, mix, k, i, T_tr, T_rot, P, PB);
     free(pw);
 }
 
@@ -429,6 +474,15 @@ typedef struct hcs_system {
      * O holds each pair's orientation integrals, frozen during one solve */
     double *B, *O;
     int *slotB; /* n: B -> unknown of the linear system, or -1 */
+    /* the non-linear theory (products of cumulants kept): PB holds each
+     * pair's product integrals (n x n x N_PSI x 3 x 3); the fourth-moment
+     * balances are solved by Newton from a_start, with their Maxwellian
+     * drive scaled by lambda (continuation from the Maxwellian, lambda 0) */
+    int nonlinear;
+    double lambda, lambda_ok; /* the drive tried, and the last one solved */
+    double *PB, *dJ;          /* dJ: N_PSI x n_cum, workspace */
+    gsl_vector *a_start, *F;
+    gsl_matrix *Jac;
 } hcs_system;
 
 static const double *ori(const hcs_system *sys, size_t k, size_t i)
@@ -460,6 +514,14 @@ static void productions(const hcs_system *sys, size_t k, double J[GM_CUM_N_PSI],
             s0 += P[0];
             s += P[0] + sys->a20[k] * P[1] + sys->a02[k] * P[2] + sys->a11[k] * P[3] +
                  sys->a20[i] * P[4] + sys->a02[i] * P[5] + sys->a11[i] * P[6];
+            if (sys->nonlinear) {
+                const double *PB = sys->PB + ((k * n + i) * GM_CUM_N_PSI + (size_t)psi) * 9;
+                double ak[3] = {sys->a20[k], sys->a02[k], sys->a11[k]};
+                double ai[3] = {sys->a20[i], sys->a02[i], sys->a11[i]};
+                for (int q = 0; q < 3; q++)
+                    for (int r = 0; r < 3; r++)
+                        s += ak[q] * ai[r] * PB[3 * q + r];
+            }
             if (sys->B != NULL && sys->slotB[k] >= 0)
                 s += sys->B[k] * ori(sys, k, i)[psi * GM_ORI_N_W + GM_ORI_W_PHI];
         }
@@ -530,6 +592,153 @@ static void orientation_row(hcs_system *sys, size_t k, size_t row)
     gsl_vector_set(sys->b, row, rhs);
 }
 
+/* The fourth-moment balances of the non-linear theory at the current
+ * temperatures, at the cumulants a (the unknowns' vector): F and its
+ * Jacobian.  Per species k,
+ *   F_a20 = J[xx] - 5 (1 + a20) J[x],  F_a02 = J[yy] - 5 (1 + a02) J[y],
+ *   F_a11 = J[xy] - (3/2) (1 + a11) (J[x] + J[y]),
+ * with J bilinear in the cumulants of the two partners, minus (1 - lambda)
+ * times F at a = 0 (the Maxwellian drive). */
+static void nonlinear_balances(hcs_system *sys, const gsl_vector *a, gsl_vector *F, gsl_matrix *Jac)
+{
+    const gm_mixture *mix = sys->mix;
+    size_t n = mix->n, nc = sys->n_cum;
+    double J[GM_CUM_N_PSI], *dJ = sys->dJ;
+    gsl_matrix_set_zero(Jac);
+    for (size_t k = 0; k < n; k++) {
+        double ak[3], drive[GM_CUM_N_PSI];
+        for (int q = 0; q < 3; q++) {
+            int u = sys->slot[3 * k + (size_t)q];
+            ak[q] = u >= 0 ? gsl_vector_get(a, (size_t)u) : 0.0;
+        }
+        memset(dJ, 0, GM_CUM_N_PSI * nc * sizeof *dJ);
+        for (int psi = 0; psi < GM_CUM_N_PSI; psi++) {
+            double s = 0, s0 = 0;
+            double *d = dJ + (size_t)psi * nc;
+            for (size_t i = 0; i < n; i++) {
+                const double *P = sys->P + ((k * n + i) * GM_CUM_N_PSI + (size_t)psi) * GM_CUM_N_W;
+                const double *PB = sys->PB + ((k * n + i) * GM_CUM_N_PSI + (size_t)psi) * 9;
+                double ai[3];
+                for (int r = 0; r < 3; r++) {
+                    int u = sys->slot[3 * i + (size_t)r];
+                    ai[r] = u >= 0 ? gsl_vector_get(a, (size_t)u) : 0.0;
+                }
+                s0 += P[0];
+                s += P[0];
+                for (int q = 0; q < 3; q++) {
+                    s += ak[q] * P[1 + q] + ai[q] * P[4 + q];
+                    int own = sys->slot[3 * k + (size_t)q], other = sys->slot[3 * i + (size_t)q];
+                    double down = P[1 + q], dother = P[4 + q];
+                    for (int r = 0; r < 3; r++) {
+                        s += ak[q] * ai[r] * PB[3 * q + r];
+                        down += ai[r] * PB[3 * q + r];
+                        dother += ak[r] * PB[3 * r + q];
+                    }
+                    if (own >= 0)
+                        d[own] += down;
+                    if (other >= 0)
+                        d[other] += dother;
+                }
+            }
+            J[psi] = s;
+            drive[psi] = s0;
+        }
+        static const int own_psi[3][2] = {
+            {GM_CUM_XX, GM_CUM_X}, {GM_CUM_YY, GM_CUM_Y}, {GM_CUM_XY, -1}};
+        for (int c = 0; c < 3; c++) {
+            int row = sys->slot[3 * k + (size_t)c];
+            if (row < 0)
+                continue;
+            double f, f0, *jr = gsl_matrix_ptr(Jac, (size_t)row, 0);
+            const double *dhi = dJ + (size_t)own_psi[c][0] * nc;
+            if (c < 2) {
+                int lo = own_psi[c][1];
+                const double *dlo = dJ + (size_t)lo * nc;
+                f = J[own_psi[c][0]] - 5.0 * (1.0 + ak[c]) * J[lo];
+                f0 = drive[own_psi[c][0]] - 5.0 * drive[lo];
+                for (size_t u = 0; u < nc; u++)
+                    jr[u] = dhi[u] - 5.0 * (1.0 + ak[c]) * dlo[u];
+                jr[row] -= 5.0 * J[lo];
+            } else {
+                const double *dx = dJ + (size_t)GM_CUM_X * nc, *dy = dJ + (size_t)GM_CUM_Y * nc;
+                double sum = J[GM_CUM_X] + J[GM_CUM_Y];
+                f = J[GM_CUM_XY] - 1.5 * (1.0 + ak[2]) * sum;
+                f0 = drive[GM_CUM_XY] - 1.5 * (drive[GM_CUM_X] + drive[GM_CUM_Y]);
+                for (size_t u = 0; u < nc; u++)
+                    jr[u] = dhi[u] - 1.5 * (1.0 + ak[2]) * (dx[u] + dy[u]);
+                jr[row] -= 1.5 * sum;
+            }
+            gsl_vector_set(F, (size_t)row, f - (1.0 - sys->lambda) * f0);
+        }
+    }
+}
+
+/* Newton's method on the non-linear fourth-moment balances from a_start.
+ * GSL_SUCCESS with the cumulants in sys; GSL_ESING or GSL_ENOPROG when it
+ * does not converge (no root near a_start). */
+static int newton_cumulants(hcs_system *sys)
+{
+    size_t n = sys->mix->n, nc = sys->n_cum;
+    gsl_vector *a = sys->a;
+    gsl_vector_memcpy(a, sys->a_start);
+    int st = GSL_ENOPROG;
+    for (int it = 0; it < 60; it++) {
+        nonlinear_balances(sys, a, sys->F, sys->Jac);
+        double worst = 0;
+        for (size_t u = 0; u < nc; u++)
+            worst = fmax(worst, fabs(gsl_vector_get(sys->F, u)));
+        if (!isfinite(worst))
+            break;
+        if (worst <= 1e-14 * sys->xi_ref) {
+            st = GSL_SUCCESS;
+            break;
+        }
+        int sign;
+        gsl_linalg_LU_decomp(sys->Jac, sys->perm, &sign);
+        double umin = INFINITY, umax = 0;
+        for (size_t q = 0; q < nc; q++) {
+            double dd = fabs(gsl_matrix_get(sys->Jac, q, q));
+            umin = fmin(umin, dd);
+            umax = fmax(umax, dd);
+        }
+        sys->rcond = umax > 0 ? umin / umax : 0;
+        if (!(sys->rcond > 1e-12)) {
+            st = GSL_ESING;
+            break;
+        }
+        gsl_linalg_LU_solve(sys->Jac, sys->perm, sys->F, sys->b);
+        double step = 0, size = 0;
+        for (size_t u = 0; u < nc; u++) {
+            double du = gsl_vector_get(sys->b, u);
+            gsl_vector_set(a, u, gsl_vector_get(a, u) - du);
+            step = fmax(step, fabs(du));
+            size = fmax(size, fabs(gsl_vector_get(a, u)));
+        }
+        /* a step the size of the cumulants themselves, late: no root near */
+        if (!(step < 10.0 + 10.0 * size))
+            break;
+        if (step <= 1e-12 * (1.0 + size)) {
+            /* quadratic convergence: the next step would be at rounding */
+            nonlinear_balances(sys, a, sys->F, sys->Jac);
+            worst = 0;
+            for (size_t u = 0; u < nc; u++)
+                worst = fmax(worst, fabs(gsl_vector_get(sys->F, u)));
+            st = worst <= 1e-10 * sys->xi_ref ? GSL_SUCCESS : GSL_ENOPROG;
+            break;
+        }
+    }
+    if (st != GSL_SUCCESS)
+        return st;
+    for (size_t k = 0; k < n; k++) {
+        double *dst[3] = {&sys->a20[k], &sys->a02[k], &sys->a11[k]};
+        for (int c = 0; c < 3; c++) {
+            int u = sys->slot[3 * k + (size_t)c];
+            *dst[c] = u >= 0 ? gsl_vector_get(a, (size_t)u) : 0.0;
+        }
+    }
+    return GSL_SUCCESS;
+}
+
 /* At the current temperatures: every pair's integrals, then the cumulants
  * from the fourth-moment balances (a linear system).  GSL_ESING when that
  * system is singular to working accuracy (the expansion has no answer). */
@@ -549,8 +758,12 @@ static int solve_cumulants(hcs_system *sys)
                 continue;
             memcpy(key, now, sizeof now);
             pair_eval(sys->pw, mix, k, i, sys->T_tr, sys->T_rot,
-                      (double(*)[GM_CUM_N_W])(sys->P + (k * n + i) * GM_CUM_N_PSI * GM_CUM_N_W));
+                      (double(*)[GM_CUM_N_W])(sys->P + (k * n + i) * GM_CUM_N_PSI * GM_CUM_N_W),
+                      sys->nonlinear ? (double(*)[3][3])(sys->PB + (k * n + i) * GM_CUM_N_PSI * 9)
+                                     : NULL);
         }
+    if (sys->nonlinear)
+        return newton_cumulants(sys);
     gsl_matrix_set_zero(sys->A);
     for (size_t k = 0; k < n; k++)
         for (int c = 0; c < 3; c++)
@@ -644,15 +857,75 @@ static int run_hybrid(hcs_system *sys, gsl_multiroot_fsolver *s, gsl_vector *x, 
     return gs;
 }
 
+/* The temperatures and cumulants at lambda = 1 by continuation from the
+ * Maxwellian (lambda = 0: the paper's HCS, every cumulant 0): each step
+ * solves the temperatures (GSL hybrids) with Newton on the cumulants from
+ * the last accepted step's; a failed step is halved, down to 1/64 (below:
+ * the branch from the Maxwellian folds or ends, no solution). */
+static int continuation(hcs_system *sys, gsl_multiroot_fsolver *s, gsl_vector *x, gsl_vector *f,
+                        size_t *iter, double *resid)
+{
+    size_t nt = sys->n_temps;
+    gsl_vector *x_ok = nt > 0 ? gsl_vector_alloc(nt) : NULL;
+    if (nt > 0 && x_ok == NULL)
+        return GSL_ENOMEM;
+    if (nt > 0)
+        gsl_vector_memcpy(x_ok, x);
+    gsl_vector_set_zero(sys->a_start);
+    double lam = 0.0, h = 1.0;
+    int gs = GSL_SUCCESS;
+    while (lam < 1.0) {
+        sys->lambda = fmin(1.0, lam + h);
+        gs = nt > 0 ? run_hybrid(sys, s, x, f, iter, resid) : solve_cumulants(sys);
+        if (gs == GSL_SUCCESS && !(*resid <= 1e-9))
+            gs = GSL_ENOPROG;
+        if (gs == GSL_EMAXITER || gs == GSL_ENOMEM)
+            break;
+        if (gs == GSL_SUCCESS) {
+            lam = sys->lambda_ok = sys->lambda;
+            gsl_vector_memcpy(sys->a_start, sys->a);
+            if (nt > 0)
+                gsl_vector_memcpy(x_ok, x);
+            h = fmin(2.0 * h, 1.0);
+            continue;
+        }
+        if (nt > 0)
+            gsl_vector_memcpy(x, x_ok);
+        h *= 0.5;
+        if (h < 1.0 / 64.0)
+            break;
+    }
+    gsl_vector_free(x_ok);
+    return gs;
+}
+
 int gm_cumulants_hcs(const gm_mixture *mix, double deadline, double *T_tr, double *T_rot,
                      double *a20, double *a02, double *a11, gm_cumulants_result *res, gm_error *err)
 {
     return gm_cumulants_hcs_oriented(mix, deadline, T_tr, T_rot, a20, a02, a11, NULL, res, err);
 }
 
+static int hcs_solve(const gm_mixture *mix, double deadline, double *T_tr, double *T_rot,
+                     double *a20, double *a02, double *a11, double *b, int nonlinear,
+                     gm_cumulants_result *res, gm_error *err);
+
 int gm_cumulants_hcs_oriented(const gm_mixture *mix, double deadline, double *T_tr, double *T_rot,
                               double *a20, double *a02, double *a11, double *b,
                               gm_cumulants_result *res, gm_error *err)
+{
+    return hcs_solve(mix, deadline, T_tr, T_rot, a20, a02, a11, b, 0, res, err);
+}
+
+int gm_cumulants_hcs_nonlinear(const gm_mixture *mix, double deadline, double *T_tr, double *T_rot,
+                               double *a20, double *a02, double *a11, gm_cumulants_result *res,
+                               gm_error *err)
+{
+    return hcs_solve(mix, deadline, T_tr, T_rot, a20, a02, a11, NULL, 1, res, err);
+}
+
+static int hcs_solve(const gm_mixture *mix, double deadline, double *T_tr, double *T_rot,
+                     double *a20, double *a02, double *a11, double *b, int nonlinear,
+                     gm_cumulants_result *res, gm_error *err)
 {
     size_t n = mix->n, nrot = mix->n_rotating, nori = 0;
     if (b != NULL)
@@ -662,7 +935,9 @@ int gm_cumulants_hcs_oriented(const gm_mixture *mix, double deadline, double *T_
                       .T1 = T_tr[0],
                       .n_temps = (n - 1) + nrot,
                       .n_cum = n + 2 * nrot + nori,
-                      .deadline = deadline};
+                      .deadline = deadline,
+                      .nonlinear = nonlinear,
+                      .lambda = 1.0};
     size_t nt = sys.n_temps;
     sys.pw = pair_work_alloc();
     double *block = malloc((7 * n + n * n * (GM_CUM_N_PSI * GM_CUM_N_W + 4)) * sizeof *block);
@@ -677,11 +952,20 @@ int gm_cumulants_hcs_oriented(const gm_mixture *mix, double deadline, double *T_
         nt > 0 ? gsl_multiroot_fsolver_alloc(gsl_multiroot_fsolver_hybrids, nt) : NULL;
     gsl_vector *x = nt > 0 ? gsl_vector_alloc(nt) : NULL;
     gsl_vector *f = nt > 0 ? gsl_vector_alloc(nt) : NULL;
+    if (nonlinear) {
+        sys.PB = malloc(n * n * GM_CUM_N_PSI * 9 * sizeof *sys.PB);
+        sys.dJ = malloc(GM_CUM_N_PSI * sys.n_cum * sizeof *sys.dJ);
+        sys.a_start = gsl_vector_calloc(sys.n_cum);
+        sys.F = gsl_vector_alloc(sys.n_cum);
+        sys.Jac = gsl_matrix_alloc(sys.n_cum, sys.n_cum);
+    }
     int status = GM_OK;
     gsl_error_handler_t *old = gsl_set_error_handler_off();
     if (sys.pw == NULL || block == NULL || sys.slot == NULL || (nori > 0 && ori_block == NULL) ||
         sys.A == NULL || sys.b == NULL || sys.a == NULL || sys.perm == NULL ||
-        (nt > 0 && (s == NULL || x == NULL || f == NULL))) {
+        (nt > 0 && (s == NULL || x == NULL || f == NULL)) ||
+        (nonlinear && (sys.PB == NULL || sys.dJ == NULL || sys.a_start == NULL || sys.F == NULL ||
+                       sys.Jac == NULL))) {
         status = gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the non-Maxwellian HCS");
         goto done;
     }
@@ -719,7 +1003,17 @@ int gm_cumulants_hcs_oriented(const gm_mixture *mix, double deadline, double *T_
     size_t iter = 0;
     double resid = 0;
     int gs = GSL_SUCCESS;
-    if (nt == 0) {
+    if (nonlinear) {
+        if (nt > 0) {
+            size_t v = 0;
+            for (size_t k = 1; k < n; k++)
+                gsl_vector_set(x, v++, log(T_tr[k]));
+            for (size_t k = 0; k < n; k++)
+                if (mix->rotates[k])
+                    gsl_vector_set(x, v++, log(T_rot[k]));
+        }
+        gs = continuation(&sys, s, x, f, &iter, &resid);
+    } else if (nt == 0) {
         gs = solve_cumulants(&sys);
     } else {
         size_t v = 0;
@@ -776,12 +1070,17 @@ int gm_cumulants_hcs_oriented(const gm_mixture *mix, double deadline, double *T_
         status = gm_fail(err, GM_ENOCONV, -1, "",
                          "the non-Maxwellian HCS (temperatures with the cumulants a20, a02, "
                          "a11) has no solution near the Maxwellian one: %s after %zu "
-                         "iterations (residual %.2g of the cooling rate); the cumulant "
+                         "iterations (residual %.2g of the cooling rate%s); the cumulant "
                          "expansion does not hold for this mixture",
                          gs == GSL_ESING     ? "the fourth-moment balances became singular"
                          : gs == GSL_SUCCESS ? "the solver did not converge"
                                              : gsl_strerror(gs),
-                         iter, resid);
+                         iter, resid,
+                         nonlinear ? "; the branch from the Maxwellian ends before the full "
+                                     "inelastic drive"
+                                   : "");
+        if (nonlinear)
+            res->lambda_reached = sys.lambda_ok;
         goto done;
     }
     double J[GM_CUM_N_PSI], J0[GM_CUM_N_PSI];
@@ -809,6 +1108,7 @@ int gm_cumulants_hcs_oriented(const gm_mixture *mix, double deadline, double *T_
     res->largest_species = which;
     res->iterations = iter;
     res->residual = resid;
+    res->lambda_reached = 1.0;
 done:
     gsl_set_error_handler(old);
     gsl_vector_free(x);
@@ -822,5 +1122,37 @@ done:
     free(ori_block);
     free(block);
     free(sys.pw);
+    free(sys.PB);
+    free(sys.dJ);
+    gsl_vector_free(sys.a_start);
+    gsl_vector_free(sys.F);
+    gsl_matrix_free(sys.Jac);
     return status;
+}
+
+double gm_cumulants_negative_part(double a20, double a02, double a11)
+{
+    enum { NL = 96 };
+    gsl_integration_fixed_workspace *w =
+        gsl_integration_fixed_alloc(gsl_integration_fixed_laguerre, NL, 0.0, 1.0, 0.5, 0.0);
+    if (w == NULL)
+        return NAN;
+    const double *t = gsl_integration_fixed_nodes(w), *wt = gsl_integration_fixed_weights(w);
+    double g = 0.5 * sqrt(M_PI); /* Gamma(3/2): the weights' sum */
+    int rot = isfinite(a02) && isfinite(a11);
+    double nu = 0;
+    for (int p = 0; p < NL; p++) {
+        double x = t[p], s2x = 15.0 / 8.0 - 2.5 * x + 0.5 * x * x, s1x = 1.5 - x;
+        if (!rot) {
+            nu += wt[p] / g * fmax(0.0, -(1.0 + a20 * s2x));
+            continue;
+        }
+        for (int q = 0; q < NL; q++) {
+            double y = t[q], s2y = 15.0 / 8.0 - 2.5 * y + 0.5 * y * y;
+            double phi = 1.0 + a20 * s2x + a02 * s2y + a11 * s1x * (1.5 - y);
+            nu += wt[p] * wt[q] / (g * g) * fmax(0.0, -phi);
+        }
+    }
+    gsl_integration_fixed_free(w);
+    return nu;
 }

@@ -32,6 +32,11 @@
  * answer says its accuracy is degraded. */
 #define GM_CUMULANT_RANGE 0.25
 
+/* The non-linear theory keeps those products; its range is where the
+ * ansatz is a distribution for the particles: its negative part (see
+ * gm_cumulants_negative_part) holds at most this share of any species. */
+#define GM_CUMULANT_NEGATIVE_MAX 0.01
+
 /* The moments whose productions the theory balances, of particle 1. */
 enum { GM_CUM_X = 0, GM_CUM_Y, GM_CUM_XX, GM_CUM_YY, GM_CUM_XY, GM_CUM_N_PSI };
 /* The weights, each the factor of one cumulant: 1 (Maxwellian), then
@@ -61,12 +66,23 @@ enum {
 void gm_cumulants_pair(const gm_mixture *mix, size_t k, size_t i, const double *T_tr,
                        const double *T_rot, double P[GM_CUM_N_PSI][GM_CUM_N_W]);
 
+/* The products of cumulants in the same production: PB[psi][q][r] is the
+ * production of psi under the weight W_q(particle 1) W_r(particle 2), q, r
+ * = 0, 1, 2 for S2(x), S2(y), S1(x)S1(y) (the factor of a_q(k) a_r(i) in
+ * J_k; the ansatz makes the collision integral exactly bilinear).  0 where
+ * a species does not rotate.  Exact to rounding. */
+void gm_cumulants_pair_products(const gm_mixture *mix, size_t k, size_t i, const double *T_tr,
+                                const double *T_rot, double PB[GM_CUM_N_PSI][3][3]);
+
 typedef struct gm_cumulants_result {
     double cooling_rate; /* the common xi of the non-Maxwellian HCS */
     double largest;      /* max |a| over species and cumulants */
     int largest_species; /* its species (0-based) */
     size_t iterations;
     double residual; /* max |residual| / xi at the solution */
+    /* the non-linear theory: the largest drive (1 at a solution) its
+     * continuation from the Maxwellian solved; set on GM_ENOCONV too */
+    double lambda_reached;
 } gm_cumulants_result;
 
 /* Solves the non-Maxwellian HCS of the prepared mixture mix, starting from
@@ -92,6 +108,24 @@ int gm_cumulants_hcs(const gm_mixture *mix, double deadline, double *T_tr, doubl
 int gm_cumulants_hcs_oriented(const gm_mixture *mix, double deadline, double *T_tr, double *T_rot,
                               double *a20, double *a02, double *a11, double *b,
                               gm_cumulants_result *res, gm_error *err);
+
+/* The non-linear theory (docs/theory.md 6.7): the same ansatz and
+ * unknowns, but the productions keep the products of two cumulants (one
+ * of each partner: the collision integral of the ansatz is exactly
+ * bilinear) and the fourth-moment balances keep a x J whole, so that the
+ * equations are the exact moment equations of the truncated ansatz.  The
+ * root is the one on the branch that grows from the Maxwellian as the
+ * inelastic drive is switched on (continuation in its factor lambda,
+ * 0 -> 1).  Arguments and failures as gm_cumulants_hcs. */
+int gm_cumulants_hcs_nonlinear(const gm_mixture *mix, double deadline, double *T_tr, double *T_rot,
+                               double *a20, double *a02, double *a11, gm_cumulants_result *res,
+                               gm_error *err);
+
+/* The particles of a species whose ansatz density is negative:
+ * nu = < max(0, -(1 + a20 S2(x) + a02 S2(y) + a11 S1(x)S1(y))) >_Maxwell
+ * (a02, a11 NAN for a species that does not rotate), by a 96 x 96 Gauss
+ * rule in x and y (generalised Laguerre, weight sqrt(t) e^-t). */
+double gm_cumulants_negative_part(double a20, double a02, double a11);
 
 /* The first-Sonine a2 of a one-component gas of smooth inelastic hard
  * spheres (3-D): 16(1-eps)(1-2eps^2)/(81-17eps+30eps^2(1-eps)).  For tests

@@ -252,8 +252,10 @@ static void flag_overflow(gm_scene *s, double *series, size_t count, const char 
 /* The extended model's HCS: the temperatures and cooling rate with the
  * cumulants a20, a02, a11 of every species (cumulants.h), from the
  * paper's HCS in s->T_tr / s->T_rot; the cumulants go to s->a20..  Where
- * the linear cumulant theory has no solution near the Maxwellian HCS, or
- * its cumulants leave the range where it holds (|a| > GM_CUMULANT_RANGE),
+ * the cumulant theory has no solution (the non-linear theory's branch from
+ * the Maxwellian ends before the full drive), or its ansatz is negative
+ * for more than GM_CUMULANT_NEGATIVE_MAX of a species' particles (the
+ * linear orientation theory of rough tracers: |a| > GM_CUMULANT_RANGE),
  * the paper's temperatures are kept, the cumulants are absent (NULL) and a
  * warning says why: a cumulant theory out of its range is no better than
  * the Maxwellian closure (docs/theory.md 6). */
@@ -287,8 +289,16 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
     double *b = block + 5 * n;
     for (size_t k = 0; k < n; k++)
         b[k] = NAN; /* untouched where the solve fails */
-    int status = gm_cumulants_hcs_oriented(s->mix, s->deadline, T_tr, T_rot, block, block + n,
-                                           block + 2 * n, b, &cr, &why);
+    /* rough tracers: their orientation in the linear theory (6.6); every
+     * other mixture, or where that is out of range: the non-linear theory
+     * (6.7), the products of cumulants kept */
+    int any_oriented = 0;
+    for (size_t k = 0; k < n; k++)
+        any_oriented |=
+            s->mix->rotates[k] && s->mix->density[k] == 0.0 && s->mix->total_density > 0.0;
+    int status = any_oriented ? gm_cumulants_hcs_oriented(s->mix, s->deadline, T_tr, T_rot, block,
+                                                          block + n, block + 2 * n, b, &cr, &why)
+                              : GM_ENOCONV;
     /* a rough tracer's orientation b (orientation.h) is a relative change of
      * a fourth moment like the cumulants: beyond the same range, or where it
      * takes them there, the theory without it is kept, and says so */
@@ -314,10 +324,14 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
                              "the memory leave it out (b = 0)");
         for (size_t k = 0; k < n; k++)
             b[k] = NAN;
+        oriented = 0;
+    }
+    int nonlinear = !oriented && status != GM_ENOMEM && status != GM_EBUDGET;
+    if (nonlinear) {
         memcpy(T_tr, s->T_tr, n * sizeof *T_tr);
         memcpy(T_rot, s->T_rot, n * sizeof *T_rot);
-        status = gm_cumulants_hcs(s->mix, s->deadline, T_tr, T_rot, block, block + n, block + 2 * n,
-                                  &cr, &why);
+        status = gm_cumulants_hcs_nonlinear(s->mix, s->deadline, T_tr, T_rot, block, block + n,
+                                            block + 2 * n, &cr, &why);
     }
     if (status == GM_ENOMEM || status == GM_EBUDGET) {
         free(block);
@@ -327,13 +341,38 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
     }
     if (status != GM_OK) {
         free(block);
-        gm_scene_warn(s, "accuracy degraded: the non-Maxwellian HCS of the extended model has no "
-                         "solution near the Maxwellian one (the cumulant expansion does not hold: "
-                         "some distribution is far from Gaussian); the temperatures are the "
-                         "paper's");
+        if (nonlinear)
+            gm_scene_warn(
+                s,
+                "accuracy degraded: the non-Maxwellian HCS of the extended model has no "
+                "solution: the cumulant equations' branch from the Maxwellian was followed to "
+                "only %.0f %% of the inelastic drive (some distribution is far from "
+                "Gaussian; docs/theory.md 6.7); the temperatures are the paper's",
+                100.0 * cr.lambda_reached);
+        else
+            gm_scene_warn(s, "accuracy degraded: the non-Maxwellian HCS of the extended model has "
+                             "no solution near the Maxwellian one (the cumulant expansion does "
+                             "not hold: some distribution is far from Gaussian); the "
+                             "temperatures are the paper's");
         return GM_OK;
     }
-    if (cr.largest > GM_CUMULANT_RANGE) {
+    /* the ansatz must be a distribution where the particles are: its
+     * negative part may hold at most GM_CUMULANT_NEGATIVE_MAX of them */
+    for (size_t k = 0; nonlinear && k < n; k++) {
+        double nu = gm_cumulants_negative_part(block[k], block[n + k], block[2 * n + k]);
+        if (!(nu <= GM_CUMULANT_NEGATIVE_MAX)) {
+            gm_scene_warn(s,
+                          "accuracy degraded: the cumulant ansatz of species %zu (a20 = %.2g, "
+                          "a02 = %.2g, a11 = %.2g) is negative for %.2g %% of its particles, "
+                          "beyond the %.0f %% where it describes a distribution; the "
+                          "temperatures are the paper's",
+                          k + 1, block[k], block[n + k], block[2 * n + k], 100.0 * nu,
+                          100.0 * GM_CUMULANT_NEGATIVE_MAX);
+            free(block);
+            return GM_OK;
+        }
+    }
+    if (!nonlinear && cr.largest > GM_CUMULANT_RANGE) {
         free(block);
         gm_scene_warn(s,
                       "accuracy degraded: a cumulant of species %d is %.2g in the linear "

@@ -6,17 +6,21 @@ collision integrals (numpy here; core/cumulants.c in the service).
 The re-implementation follows the collision rule as the simulation states
 it (core/dsmc.h: g = v1 - v2 - e x (u1 + u2), D = alpha g_n + eta g_t,
 v1' = v1 - D/m_k, u1' = u1 - e x D/(q_k m_k), u = sigma/2 w) with e = z, and
-averages over Maxwellians by other rules than the C code: 6-point
-Gauss-Hermite in every Gaussian variable, all three component groups
-(x, y, z) computed separately (the C code uses the symmetry x ~ y), the
-kernel Theta(g) g by a 6-point Gauss rule for the weight t e^{-t^2/2} on
-[0, inf) built here from its moments (mpmath, 50 digits), and the moments
-of the sums of the groups by explicit multinomial convolution.
+averages over Maxwellians by other rules than the C code: 8-point
+Gauss-Hermite in every Gaussian variable (the C code: 7), all three
+component groups (x, y, z) computed separately (the C code uses the
+symmetry x ~ y), the kernel Theta(g) g by an 8-point Gauss rule for the
+weight t e^{-t^2/2} on [0, inf) built here from its moments (mpmath, 50
+digits), and the moments of the sums of the groups by explicit multinomial
+convolution, for the monomials the balances need only.
 
-Checks, at the temperatures and cumulants the service returns: every
-species cools at the answer's one rate (temperature balances), and the
-fourth-moment balances hold (residuals / xi below 1e-8); the smooth
-one-component a20 is the closed form; "model": "paper" is unchanged (its
+Checks, at the temperatures and cumulants the service returns, of the
+non-linear theory (docs/theory.md 6.7: the productions keep the products
+of one cumulant of each partner, and the fourth-moment balances keep
+a x J whole): every species cools at the answer's one rate (temperature
+balances), and the fourth-moment balances hold (residuals / xi below
+1e-8); out of range, the paper's temperatures with a warning; the smooth
+one-component a20 solves its quadratic equation; "model": "paper" is unchanged (its
 numbers against those of the build before the cumulant theory, stored in
 tests/extended/paper_numbers.json).  Ends with "N passed, M failed"."""
 import itertools
@@ -74,11 +78,9 @@ def half_rule(n):
     return x, w
 
 
-GX, GW = np.polynomial.hermite_e.hermegauss(6)
+GX, GW = np.polynomial.hermite_e.hermegauss(8)
 GW = GW / GW.sum()
-TX, TW = half_rule(6)
-DEG = 4
-MULTI = [n for n in itertools.product(range(DEG + 1), repeat=6) if sum(n) <= DEG]
+TX, TW = half_rule(8)
 
 
 def mixture(req):
@@ -96,10 +98,10 @@ def mixture(req):
 
 
 def group_moments(nodes, weights, Qfun):
-    """E[prod Q_j^n_j] over the nodes for every n in MULTI."""
+    """E[prod Q_j^n_j] over the nodes for every n in DOWN."""
     Q = Qfun(nodes)  # (6, N)
     out = {}
-    for n in MULTI:
+    for n in DOWN:
         out[n] = float(np.sum(weights * np.prod([Q[j] ** n[j] for j in range(6)], axis=0)))
     return out
 
@@ -164,7 +166,7 @@ def pair_moments(req, ans, k, i):
     Mz = group_moments(ptz, wtz * math.sqrt(thk + thi), normal)
     _ = b
     M = {}
-    for nn in MULTI:
+    for nn in NEEDED:
         tot = 0.0
         for na in itertools.product(*[range(x + 1) for x in nn]):
             rest = tuple(x - y for x, y in zip(nn, na, strict=True))
@@ -215,6 +217,13 @@ PSI = {
     "yy": {mono(y1p=2): 1.0, mono(y1=2): -1.0},
     "xy": {mono(x1p=1, y1p=1): 1.0, mono(x1=1, y1=1): -1.0},
 }
+ONE = {mono(): 1.0}
+W1 = [S2("x1"), S2("y1"), S1S1("x1", "y1")]
+W2 = [S2("x2"), S2("y2"), S1S1("x2", "y2")]
+# every weight: 1, one cumulant of either particle, one of each
+WEIGHTS = [ONE] + W1 + W2 + [pmul(a, b) for a in W1 for b in W2]
+NEEDED = sorted({e for w in WEIGHTS for psi in PSI.values() for e in pmul(w, psi)})
+DOWN = sorted({d for e in NEEDED for d in itertools.product(*[range(x + 1) for x in e])})
 
 
 def residuals(req, ans):
@@ -229,28 +238,23 @@ def residuals(req, ans):
         J0 = dict.fromkeys(PSI, 0.0)
         for i in range(n):
             M, rk, ri = pair_moments(req, ans, k, i)
-            wts = [({mono(): 1.0}, 1.0)]
-            wts.append((S2("x1"), cum[k]["a20"]))
-            wts.append((S2("x2"), cum[i]["a20"]))
-            if rk:
-                wts += [(S2("y1"), cum[k]["a02"]), (S1S1("x1", "y1"), cum[k]["a11"])]
-            if ri:
-                wts += [(S2("y2"), cum[i]["a02"]), (S1S1("x2", "y2"), cum[i]["a11"])]
+            ak = [cum[k]["a20"]] + ([cum[k]["a02"], cum[k]["a11"]] if rk else [0.0, 0.0])
+            ai = [cum[i]["a20"]] + ([cum[i]["a02"], cum[i]["a11"]] if ri else [0.0, 0.0])
+            wts = [(ONE, 1.0)] + [(W1[q], ak[q]) for q in range(3)] + [(W2[q], ai[q]) for q in range(3)]
+            wts += [(pmul(W1[q], W2[r]), ak[q] * ai[r]) for q in range(3) for r in range(3)]
             for name, psi in PSI.items():
                 if name in ("y", "yy", "xy") and not rk:
                     continue
                 for w, a in wts:
-                    val = poly_expect(M, pmul(w, psi))
-                    J[name] += a * val
-                    if len(w) == 1:
-                        J0[name] += val
+                    if a != 0.0:
+                        J[name] += a * poly_expect(M, pmul(w, psi))
         rk = sp[k]["T_rot"] is not None
         res = [-2 / 3 * J["x"] - xi,
-               J["xx"] - 5 * J["x"] - 5 * cum[k]["a20"] * J0["x"]]
+               J["xx"] - 5 * (1 + cum[k]["a20"]) * J["x"]]
         if rk:
             res += [-2 / 3 * J["y"] - xi,
-                    J["yy"] - 5 * J["y"] - 5 * cum[k]["a02"] * J0["y"],
-                    J["xy"] - 1.5 * (J["x"] + J["y"]) - 1.5 * cum[k]["a11"] * (J0["x"] + J0["y"])]
+                    J["yy"] - 5 * (1 + cum[k]["a02"]) * J["y"],
+                    J["xy"] - 1.5 * (1 + cum[k]["a11"]) * (J["x"] + J["y"])]
         worst = max(worst, max(abs(r) / xi for r in res))
     return worst
 
@@ -270,8 +274,8 @@ CASES = {
         "restitution": {"normal": 0.5, "tangential": 0.9}},
     "binary with a q = 0 species": {"species": [sp("a", 1, 1, 0.01), sp("b", 5, 1.5, 0.005, inertia=0)],
                                     "restitution": {"normal": 0.8, "tangential": 0.5}},
-    "heavy rough tracer": {"species": [sp("gas", 1, 1, 0.01), sp("tr", 100, 2, 0)],
-                           "restitution": {"normal": 0.9, "tangential": 0.5}},
+    "one species eps 0.5 beta 0.5 (a02 = 0.32)": {"species": [sp("g", 1, 1, 0.01)],
+                                                  "restitution": {"normal": 0.5, "tangential": 0.5}},
 }
 
 for name, req in CASES.items():
@@ -295,10 +299,13 @@ for name, req in CASES.items():
 # out of the theory's range: the paper's temperatures, a warning, no cumulants
 FIG = [sp("m1", 1, 1, 0.001), sp("m100", 100, 100 ** (1 / 3), 0.001), sp("m500", 500, 500 ** (1 / 3), 0.001)]
 OUT = {
-    "Fig. 1 (a02 of the light species above 0.25)": {"species": FIG, "restitution": {"normal": 0.5, "tangential": 0.5}},
+    "Fig. 1 (no solution: the branch folds)": {"species": FIG, "restitution": {"normal": 0.5, "tangential": 0.5}},
     "Fig. 2 at beta -0.5 (no solution)": {"species": FIG, "restitution": {"normal": 0.5, "tangential": -0.5}},
     "nearly smooth, beta -0.9 (no solution)": {"species": [sp("g", 1, 1, 0.01)],
                                                "restitution": {"normal": 0.9, "tangential": -0.9}},
+    "heavy rough tracer (its ansatz negative for 1.1 % of it)": {
+        "species": [sp("gas", 1, 1, 0.01), sp("tr", 100, 2, 0)],
+        "restitution": {"normal": 0.9, "tangential": 0.5}},
 }
 for name, req in OUT.items():
     _, a = run("temperatures", req)
@@ -310,14 +317,30 @@ for name, req in OUT.items():
     check("%s: the paper's temperatures, a warning, no cumulants" % name,
           rc == 0 and same and warned and all("cumulants" not in x for x in ex["species"]))
 
+# one component of smooth spheres: the balance of <c^4> is a quadratic in a2
+# whose coefficients are the integrals above; its root nearest 0 is the
+# answer's, and it is the first-Sonine value up to O(a2^2)
 for eps in (0.3, 0.6, 0.9):
     req = {"species": [sp("g", 1, 1, 0.01)], "restitution": {"normal": eps, "tangential": -1},
            "model": "extended"}
     rc, out = run("temperatures", req)
-    a2 = json.loads(out)["species"][0]["cumulants"]["a20"]
-    want = 16 * (1 - eps) * (1 - 2 * eps * eps) / (81 - 17 * eps + 30 * eps * eps * (1 - eps))
-    check("smooth one component, eps = %g: a2 = %.10g, first Sonine %.10g" % (eps, a2, want),
-          abs(a2 - want) <= 1e-10 * abs(want))
+    ans = json.loads(out)
+    a2 = ans["species"][0]["cumulants"]["a20"]
+    M, _, _ = pair_moments(req, ans, 0, 0)
+    jx = [poly_expect(M, pmul(w, PSI["x"])) for w in (ONE, pmul(W1[0], ONE), pmul(W1[0], W2[0]))]
+    jxx = [poly_expect(M, pmul(w, PSI["xx"])) for w in (ONE, pmul(W1[0], ONE), pmul(W1[0], W2[0]))]
+    jx2 = poly_expect(M, pmul(W2[0], PSI["x"]))
+    jxx2 = poly_expect(M, pmul(W2[0], PSI["xx"]))
+    # J(a) = c0 + c1 a + c2 a^2; F = Jxx(a) - 5 (1 + a) Jx(a) = 0
+    c0, c1, c2 = jx[0], jx[1] + jx2, jx[2]
+    d0, d1, d2 = jxx[0], jxx[1] + jxx2, jxx[2]
+    poly = [-5 * c2, d2 - 5 * (c1 + c2), d1 - 5 * (c0 + c1), d0 - 5 * c0]
+    roots = [r.real for r in np.roots(poly) if abs(r.imag) < 1e-12]
+    want = min(roots, key=abs)
+    lin = 16 * (1 - eps) * (1 - 2 * eps * eps) / (81 - 17 * eps + 30 * eps * eps * (1 - eps))
+    check("smooth one component, eps = %g: a2 = %.10g, root of the cubic %.10g (first Sonine %.6g)"
+          % (eps, a2, want, lin),
+          abs(a2 - want) <= 1e-9 * abs(want) and abs(a2 - lin) <= 4 * lin * lin + 1e-12)
 
 # "model": "paper": the numbers of the build before the cumulant theory
 golden = json.load(open(os.path.join(HERE, "paper_numbers.json")))

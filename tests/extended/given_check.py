@@ -186,9 +186,13 @@ for name, base in CASES.items():
     diff = max(abs(a["msd"][-1] / b["msd"][-1] - 1) for a, b in zip(ex["species"], pa["species"], strict=True))
     check("%s: the extended MSD differs from the paper's (%.1f %%)" % (name, 100 * diff), diff > 1e-3)
 
-# started at the HCS: the HCS answer
+# started at the HCS: the HCS answer.  The given path's temperature ODE is
+# the paper's, so its fixed point is the paper's HCS; the mixture is one
+# whose extended HCS keeps the paper's temperatures (the cumulant theory has
+# no solution at beta = -0.3).  Where the non-Maxwellian HCS moves them, the
+# given path relaxes to the paper's HCS instead (docs/theory.md 2d, 6).
 hreq = {"species": [sp_("a", 1, 1, 0.01), sp_("b", 4, 1.5, 0.005)],
-        "restitution": {"normal": 0.8, "tangential": 0.3}, "model": "extended", "times": TIMES}
+        "restitution": {"normal": 0.8, "tangential": -0.3}, "model": "extended", "times": TIMES}
 _, h = run("msd", hreq)
 h = json.loads(h)
 g = json.loads(json.dumps(hreq))

@@ -61,6 +61,12 @@ static double weight_of(int w, double x1, double y1, double x2, double y2)
     }
 }
 
+/* The weight of one cumulant q = 0, 1, 2 (a20, a02, a11) of one particle. */
+static double one_weight(int q, double x, double y)
+{
+    return q == 0 ? s2(x) : (q == 1 ? s2(y) : s1(x) * s1(y));
+}
+
 static double sq3(const double a[3]) { return a[0] * a[0] + a[1] * a[1] + a[2] * a[2]; }
 
 /* The quadrature against 4 pi <Theta(u.e)(u.e) W (psi' - psi)> sampled with
@@ -73,8 +79,9 @@ static void test_against_collision_rule(void **state)
     const long samples = 4000000L;
     for (size_t k = 0; k < 2; k++) {
         size_t i = 1 - k, p = k * 2 + i;
-        double P[GM_CUM_N_PSI][GM_CUM_N_W];
+        double P[GM_CUM_N_PSI][GM_CUM_N_W], PB[GM_CUM_N_PSI][3][3];
         gm_cumulants_pair(mix, k, i, T_tr, T_rot, P);
+        gm_cumulants_pair_products(mix, k, i, T_tr, T_rot, PB);
         gm_dsmc_pair pair;
         gm_dsmc_pair_init(mix, k, i, &pair);
         gm_rng r;
@@ -84,6 +91,7 @@ static void test_against_collision_rule(void **state)
         double Ii = 0.25 * mix->inertia[i] * mix->mass[i] * mix->diameter[i] * mix->diameter[i];
         double swk = sqrt(T_rot[k] / Ik), swi = sqrt(T_rot[i] / Ii);
         double s[GM_CUM_N_PSI][GM_CUM_N_W] = {{0}}, ss[GM_CUM_N_PSI][GM_CUM_N_W] = {{0}};
+        double sb[GM_CUM_N_PSI][9] = {{0}}, ssb[GM_CUM_N_PSI][9] = {{0}};
         for (long j = 0; j < samples; j++) {
             double v[3], c[3], w1[3], w2[3], e[3], un = 0, ne = 0;
             for (int a = 0; a < 3; a++) {
@@ -120,6 +128,11 @@ static void test_against_collision_rule(void **state)
                     s[q][w] += z;
                     ss[q][w] += z * z;
                 }
+                for (int w = 0; w < 9; w++) {
+                    double z = d * one_weight(w / 3, x1, y1) * one_weight(w % 3, x2, y2);
+                    sb[q][w] += z;
+                    ssb[q][w] += z * z;
+                }
             }
         }
         double pre = mix->nu_coef[p] * 3.0 / (4.0 * sqrt(2.0 * M_PI));
@@ -132,6 +145,17 @@ static void test_against_collision_rule(void **state)
                 print_message("k=%zu psi %d weight %d: quadrature %.6g, Monte-Carlo %.6g +- "
                               "%.2g (%.1f sigma)\n",
                               k, q, w, P[q][w] / pre, m, err, z);
+                worst = fmax(worst, fabs(z));
+            }
+        /* the products of a cumulant of each particle */
+        for (int q = 0; q < GM_CUM_N_PSI; q++)
+            for (int w = 0; w < 9; w++) {
+                double m = sb[q][w] / (double)samples;
+                double err = sqrt((ssb[q][w] / (double)samples - m * m) / (double)samples);
+                double z = (PB[q][w / 3][w % 3] / pre - m) / err;
+                print_message("k=%zu psi %d product %d x %d: quadrature %.6g, Monte-Carlo %.6g +- "
+                              "%.2g (%.1f sigma)\n",
+                              k, q, w / 3, w % 3, PB[q][w / 3][w % 3] / pre, m, err, z);
                 worst = fmax(worst, fabs(z));
             }
         assert_true(worst < 4.5);
@@ -177,6 +201,83 @@ static void test_smooth_a2(void **state)
     }
 }
 
+/* One component of smooth spheres: the cooling rate of the ansatz is
+ * xi = xi_M (1 + 3/16 a2 + 9/1024 a2^2) (both particles weighted, the
+ * product term exact), a closed form of one product integral. */
+static void test_smooth_cooling_products(void **state)
+{
+    (void)state;
+    const double eps[3] = {0.2, 0.5, 0.8};
+    for (int j = 0; j < 3; j++) {
+        gm_mixture *mix = fixture_one(eps[j], -1.0, 0.4);
+        const double T_tr[1] = {1.3}, T_rot[1] = {NAN};
+        double P[GM_CUM_N_PSI][GM_CUM_N_W], PB[GM_CUM_N_PSI][3][3];
+        gm_cumulants_pair(mix, 0, 0, T_tr, T_rot, P);
+        gm_cumulants_pair_products(mix, 0, 0, T_tr, T_rot, PB);
+        assert_rel((P[GM_CUM_X][GM_CUM_W_A20_1] + P[GM_CUM_X][GM_CUM_W_A20_2]) /
+                       P[GM_CUM_X][GM_CUM_W_MAXWELL],
+                   3.0 / 16.0, 1e-10);
+        assert_rel(PB[GM_CUM_X][0][0] / P[GM_CUM_X][GM_CUM_W_MAXWELL], 9.0 / 1024.0, 1e-10);
+        gm_mixture_free(mix);
+    }
+}
+
+/* The non-linear HCS solves its own balances, and where the cumulants are
+ * small it is the linear one up to their squares: a rough one-component
+ * gas at eps = 0.99 (|a| ~ 1e-2), and the smooth gas at eps = 0.5. */
+static void test_nonlinear_solution(void **state)
+{
+    (void)state;
+    gm_mixture *mix = fixture_two(0.7, 0.3, 4.0, 0.005);
+    double T_tr[2] = {1.0, 1.0}, T_rot[2] = {1.0, 1.0}, a20[2], a02[2], a11[2];
+    gm_cumulants_result res;
+    gm_error err;
+    assert_int_equal(gm_cumulants_hcs_nonlinear(mix, 0.0, T_tr, T_rot, a20, a02, a11, &res, &err),
+                     GM_OK);
+    assert_true(res.lambda_reached == 1.0 && res.residual <= 1e-9);
+    /* the balances, from the pair integrals */
+    double a[2][3] = {{a20[0], a02[0], a11[0]}, {a20[1], a02[1], a11[1]}};
+    for (size_t k = 0; k < 2; k++) {
+        double J[GM_CUM_N_PSI] = {0};
+        for (size_t i = 0; i < 2; i++) {
+            double P[GM_CUM_N_PSI][GM_CUM_N_W], PB[GM_CUM_N_PSI][3][3];
+            gm_cumulants_pair(mix, k, i, T_tr, T_rot, P);
+            gm_cumulants_pair_products(mix, k, i, T_tr, T_rot, PB);
+            for (int psi = 0; psi < GM_CUM_N_PSI; psi++) {
+                J[psi] += P[psi][0];
+                for (int q = 0; q < 3; q++) {
+                    J[psi] += a[k][q] * P[psi][1 + q] + a[i][q] * P[psi][4 + q];
+                    for (int r = 0; r < 3; r++)
+                        J[psi] += a[k][q] * a[i][r] * PB[psi][q][r];
+                }
+            }
+        }
+        double xi = res.cooling_rate;
+        assert_rel(-2.0 / 3.0 * J[GM_CUM_X], xi, 1e-9);
+        assert_rel(-2.0 / 3.0 * J[GM_CUM_Y], xi, 1e-9);
+        assert_true(fabs(J[GM_CUM_XX] + 7.5 * xi * (1 + a[k][0])) <= 1e-9 * xi);
+        assert_true(fabs(J[GM_CUM_YY] + 7.5 * xi * (1 + a[k][1])) <= 1e-9 * xi);
+        assert_true(fabs(J[GM_CUM_XY] + 4.5 * xi * (1 + a[k][2])) <= 1e-9 * xi);
+    }
+    gm_mixture_free(mix);
+
+    mix = fixture_one(0.99, 0.5, 0.4);
+    double t1[1] = {1.0}, r1[1] = {1.0}, l20[1], l02[1], l11[1], n20[1], n02[1], n11[1];
+    assert_int_equal(gm_cumulants_hcs(mix, 0.0, t1, r1, l20, l02, l11, &res, &err), GM_OK);
+    double lin_ratio = r1[0] / t1[0];
+    t1[0] = r1[0] = 1.0;
+    assert_int_equal(gm_cumulants_hcs_nonlinear(mix, 0.0, t1, r1, n20, n02, n11, &res, &err),
+                     GM_OK);
+    double big = fmax(fabs(l20[0]), fmax(fabs(l02[0]), fabs(l11[0])));
+    print_message("eps 0.99: linear a = %.6g %.6g %.6g, non-linear %.6g %.6g %.6g\n", l20[0],
+                  l02[0], l11[0], n20[0], n02[0], n11[0]);
+    assert_true(big > 1e-3 && big < 0.05);
+    assert_true(fabs(n20[0] - l20[0]) <= 4 * big * big && fabs(n02[0] - l02[0]) <= 4 * big * big &&
+                fabs(n11[0] - l11[0]) <= 4 * big * big);
+    assert_true(fabs(r1[0] / t1[0] / lin_ratio - 1) <= 4 * big * big);
+    gm_mixture_free(mix);
+}
+
 /* A deadline already past: the solve stops with GM_EBUDGET and says why,
  * leaving the outputs untouched. */
 static void test_deadline(void **state)
@@ -199,6 +300,8 @@ int main(void)
         cmocka_unit_test(test_maxwell_limit),
         cmocka_unit_test(test_smooth_a2),
         cmocka_unit_test(test_against_collision_rule),
+        cmocka_unit_test(test_smooth_cooling_products),
+        cmocka_unit_test(test_nonlinear_solution),
         cmocka_unit_test(test_deadline),
     };
     int failed = cmocka_run_group_tests(tests, NULL, NULL);
