@@ -64,8 +64,16 @@ static int pow_base(int j)
     return p;
 }
 
-static void index_build(poly_index *ix)
+/* keep[code] = 1 for the monomials the productions need and every monomial
+ * dividing one of them (defined below, with the polynomials) */
+static void needed_codes(unsigned char *keep);
+
+/* The monomials of degree <= DEG that the productions use, closed under
+ * division (so that the products of the groups' polynomials and the
+ * recursion of add_node stay inside): 270 of the 924. */
+static void index_build(poly_index *ix, unsigned char *keep)
 {
+    needed_codes(keep);
     ix->n = 0;
     for (int c = 0; c < NCODE; c++) {
         int d = 0, r = c, f = 1, first = -1;
@@ -78,7 +86,7 @@ static void index_build(poly_index *ix)
             if (e > 0 && first < 0)
                 first = j;
         }
-        if (d > DEG) {
+        if (d > DEG || !keep[c]) {
             ix->where[c] = -1;
             continue;
         }
@@ -130,7 +138,9 @@ static void poly_mul(const poly_index *ix, const double *a, const double *b, dou
             if (b[q] == 0.0)
                 continue;
             /* digits cannot carry: each is <= DEG when the degrees add up */
-            c[ix->where[ix->code[p] + ix->code[q]]] += a[p] * b[q];
+            int at = ix->where[ix->code[p] + ix->code[q]];
+            if (at >= 0)
+                c[at] += a[p] * b[q];
         }
     }
 }
@@ -292,6 +302,45 @@ static int psi_terms(int psi, term *d)
     return 2;
 }
 
+static void mark_terms(unsigned char *keep, const term *t, int n)
+{
+    for (int q = 0; q < n; q++) {
+        int code = 0;
+        for (int j = 0; j < NV; j++)
+            code += t[q].e[j] * pow_base(j);
+        keep[code] = 1;
+    }
+}
+
+static void needed_codes(unsigned char *keep)
+{
+    memset(keep, 0, NCODE);
+    for (int psi = 0; psi < GM_CUM_N_PSI; psi++) {
+        term d[2], w[4], w2[4], w12[16], t[32];
+        int nd = psi_terms(psi, d);
+        for (int wi = 0; wi < GM_CUM_N_W; wi++) {
+            int nw = weight_terms(wi, w);
+            int nt = term_product(w, nw, d, nd, t);
+            mark_terms(keep, t, nt);
+        }
+        for (int q = 0; q < 9; q++) {
+            int n1 = weight_terms(GM_CUM_W_A20_1 + q / 3, w);
+            int n2 = weight_terms(GM_CUM_W_A20_2 + q % 3, w2);
+            int n12 = term_product(w, n1, w2, n2, w12);
+            int nt = term_product(w12, n12, d, nd, t);
+            mark_terms(keep, t, nt);
+        }
+    }
+    /* closed under division: a code's divisors are smaller codes */
+    for (int c = NCODE - 1; c > 0; c--) {
+        if (!keep[c])
+            continue;
+        for (int j = 0, r = c; j < NV; j++, r /= BASE)
+            if (r % BASE > 0)
+                keep[c - pow_base(j)] = 1;
+    }
+}
+
 typedef struct pair_work {
     poly_index ix;
     rules r;
@@ -409,9 +458,14 @@ static void pair_eval(pair_work *pw, const gm_mixture *mix, size_t k, size_t i, 
 static pair_work *pair_work_alloc(void)
 {
     pair_work *pw = malloc(sizeof *pw);
-    if (pw == NULL)
+    unsigned char *keep = malloc(NCODE);
+    if (pw == NULL || keep == NULL) {
+        free(pw);
+        free(keep);
         return NULL;
-    index_build(&pw->ix);
+    }
+    index_build(&pw->ix, keep);
+    free(keep);
     if (rules_init(&pw->r) != GM_OK) {
         free(pw);
         return NULL;

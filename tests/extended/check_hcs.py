@@ -325,6 +325,9 @@ for eps in (0.3, 0.6, 0.9):
            "model": "extended"}
     rc, out = run("temperatures", req)
     ans = json.loads(out)
+    if rc != 0 or "cumulants" not in ans["species"][0]:
+        check("smooth one component, eps = %g: the answer carries a2" % eps, False, out[:200])
+        continue
     a2 = ans["species"][0]["cumulants"]["a20"]
     M, _, _ = pair_moments(req, ans, 0, 0)
     jx = [poly_expect(M, pmul(w, PSI["x"])) for w in (ONE, pmul(W1[0], ONE), pmul(W1[0], W2[0]))]
