@@ -1186,27 +1186,32 @@ done:
 
 double gm_cumulants_negative_part(double a20, double a02, double a11)
 {
-    enum { NL = 96 };
-    gsl_integration_fixed_workspace *w =
-        gsl_integration_fixed_alloc(gsl_integration_fixed_laguerre, NL, 0.0, 1.0, 0.5, 0.0);
-    if (w == NULL)
-        return NAN;
-    const double *t = gsl_integration_fixed_nodes(w), *wt = gsl_integration_fixed_weights(w);
-    double g = 0.5 * sqrt(M_PI); /* Gamma(3/2): the weights' sum */
+    /* x = u^2: the Maxwellian density of x, 2/sqrt(pi) sqrt(x) e^-x dx,
+     * becomes 4/sqrt(pi) u^2 e^-u^2 du, smooth, on [0, 6.5] (the rest is
+     * below 1e-17); a midpoint sum of NU nodes, its error set by the kink
+     * of max(0, .) (about 1e-4 of nu) */
+    enum { NU = 320 };
+    const double top = 6.5, h = top / NU, c = 4.0 / sqrt(M_PI) * h;
+    double t[NU], w[NU];
+    for (int p = 0; p < NU; p++) {
+        double u = (p + 0.5) * h;
+        t[p] = u * u;
+        w[p] = c * u * u * exp(-u * u);
+    }
     int rot = isfinite(a02) && isfinite(a11);
     double nu = 0;
-    for (int p = 0; p < NL; p++) {
+    for (int p = 0; p < NU; p++) {
         double x = t[p], s2x = 15.0 / 8.0 - 2.5 * x + 0.5 * x * x, s1x = 1.5 - x;
         if (!rot) {
-            nu += wt[p] / g * fmax(0.0, -(1.0 + a20 * s2x));
+            nu += w[p] * fmax(0.0, -(1.0 + a20 * s2x));
             continue;
         }
-        for (int q = 0; q < NL; q++) {
+        double base = 1.0 + a20 * s2x, row = 0;
+        for (int q = 0; q < NU; q++) {
             double y = t[q], s2y = 15.0 / 8.0 - 2.5 * y + 0.5 * y * y;
-            double phi = 1.0 + a20 * s2x + a02 * s2y + a11 * s1x * (1.5 - y);
-            nu += wt[p] * wt[q] / (g * g) * fmax(0.0, -phi);
+            row += w[q] * fmax(0.0, -(base + a02 * s2y + a11 * s1x * (1.5 - y)));
         }
+        nu += w[p] * row;
     }
-    gsl_integration_fixed_free(w);
     return nu;
 }

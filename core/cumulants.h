@@ -123,8 +123,8 @@ int gm_cumulants_hcs_nonlinear(const gm_mixture *mix, double deadline, double *T
 
 /* The particles of a species whose ansatz density is negative:
  * nu = < max(0, -(1 + a20 S2(x) + a02 S2(y) + a11 S1(x)S1(y))) >_Maxwell
- * (a02, a11 NAN for a species that does not rotate), by a 96 x 96 Gauss
- * rule in x and y (generalised Laguerre, weight sqrt(t) e^-t). */
+ * (a02, a11 NAN for a species that does not rotate), by a 320 x 320
+ * midpoint sum in sqrt(x), sqrt(y) (about 1e-4 of nu). */
 double gm_cumulants_negative_part(double a20, double a02, double a11);
 
 /* The first-Sonine a2 of a one-component gas of smooth inelastic hard

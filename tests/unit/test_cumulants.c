@@ -278,6 +278,46 @@ static void test_nonlinear_solution(void **state)
     gm_mixture_free(mix);
 }
 
+/* The negative part of the ansatz against a direct midpoint sum over the
+ * Maxwellian density of x and y (2/sqrt(pi) sqrt(t) e^-t each): zero while
+ * 1 + a02 S2(y) >= 0 (a02 <= 0.8, S2 >= -5/4), positive beyond. */
+static double negative_direct(double a20, double a02, double a11, int rot)
+{
+    const int n = 4000;
+    const double h = 40.0 / n, c = 2.0 / sqrt(M_PI);
+    double nu = 0;
+    for (int p = 0; p < n; p++) {
+        double x = (p + 0.5) * h, wx = c * sqrt(x) * exp(-x) * h;
+        if (!rot) {
+            nu += wx * fmax(0.0, -(1 + a20 * s2(x)));
+            continue;
+        }
+        for (int q = 0; q < n; q += 4) { /* y on a 4x coarser grid */
+            double y = (q + 2.0) * h, wy = c * sqrt(y) * exp(-y) * 4 * h;
+            nu += wx * wy * fmax(0.0, -(1 + a20 * s2(x) + a02 * s2(y) + a11 * s1(x) * s1(y)));
+        }
+    }
+    return nu;
+}
+
+static void test_negative_part(void **state)
+{
+    (void)state;
+    assert_true(gm_cumulants_negative_part(0.0, 0.8, 0.0) == 0.0);
+    assert_true(gm_cumulants_negative_part(0.2, NAN, NAN) == 0.0);
+    const double cases[4][3] = {
+        {0.36, 1.18, 0.34}, {-0.08, -0.25, 0.007}, {0.0, 1.5, 0.0}, {-0.5, 0.0, 0.0}};
+    for (int j = 0; j < 4; j++) {
+        int rot = j < 3;
+        double a02 = rot ? cases[j][1] : NAN, a11 = rot ? cases[j][2] : NAN;
+        double got = gm_cumulants_negative_part(cases[j][0], a02, a11);
+        double want = negative_direct(cases[j][0], cases[j][1], cases[j][2], rot);
+        print_message("a = %g %g %g: nu = %.6g, direct %.6g\n", cases[j][0], cases[j][1],
+                      cases[j][2], got, want);
+        assert_true(got > 0 && fabs(got - want) <= 0.002 * want + 1e-6);
+    }
+}
+
 /* A deadline already past: the solve stops with GM_EBUDGET and says why,
  * leaving the outputs untouched. */
 static void test_deadline(void **state)
@@ -302,6 +342,7 @@ int main(void)
         cmocka_unit_test(test_against_collision_rule),
         cmocka_unit_test(test_smooth_cooling_products),
         cmocka_unit_test(test_nonlinear_solution),
+        cmocka_unit_test(test_negative_part),
         cmocka_unit_test(test_deadline),
     };
     int failed = cmocka_run_group_tests(tests, NULL, NULL);
