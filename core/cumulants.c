@@ -76,7 +76,10 @@ static void index_build(poly_index *ix, unsigned char *keep)
     needed_codes(keep);
     ix->n = 0;
     for (int c = 0; c < NCODE; c++) {
-        int d = 0, r = c, f = 1, first = -1;
+        /* prod n_j! in double: with DEG = 6 the digits of a code reach 6,
+         * and 6!^6 of a code above DEG would overflow an int */
+        int d = 0, r = c, first = -1;
+        double f = 1;
         for (int j = 0; j < NV; j++) {
             int e = r % BASE;
             r /= BASE;
