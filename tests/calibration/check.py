@@ -25,12 +25,16 @@ import calibration_build as CB  # noqa: E402
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "lib"))
 from tally import Tally  # noqa: E402
 
-args = [a for a in sys.argv[1:] if not a.startswith("--")]
+MIN_FRACTION = 0.93
+args = []
+rest = iter(sys.argv[1:])
+for a in rest:
+    if a == "--min-fraction":  # its value is not a positional argument
+        MIN_FRACTION = float(next(rest))
+    elif not a.startswith("--"):
+        args.append(a)
 BIN = args[0] if args else os.path.join(ROOT, "bin")
 HELD = args[1] if len(args) > 1 else os.path.join(ROOT, "data", "calibration", "heldout.jsonl")
-MIN_FRACTION = 0.93
-if "--min-fraction" in sys.argv:
-    MIN_FRACTION = float(sys.argv[sys.argv.index("--min-fraction") + 1])
 
 TALLY = Tally(show_ok=False)
 check = TALLY.check
