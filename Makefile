@@ -89,7 +89,9 @@ $(BINDIR)/granmixd: $(BUILD)/server/main.o $(BUILD)/libgmserver.a $(BUILD)/libgm
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ -o $@ $(LDLIBS)
 
-$(BUILD)/tests/%: tests/unit/%.c $(BUILD)/libgmserver.a $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a
+# the suites' shared headers (fixtures, Monte-Carlo pair states) rebuild them too
+$(BUILD)/tests/%: tests/unit/%.c $(wildcard tests/unit/*.h) $(BUILD)/libgmserver.a $(BUILD)/libgmapi.a \
+                 $(BUILD)/libgmcore.a
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $< $(BUILD)/libgmserver.a $(BUILD)/libgmapi.a $(BUILD)/libgmcore.a -o $@ \
 	  $(LDLIBS) -lcmocka -lquadmath

@@ -19,6 +19,7 @@
 #include "core/dsmc.h"
 #include "core/rng.h"
 #include "core_fixtures.h"
+#include "mc_pair.h"
 
 /* x = v^2/(2 theta), y = I w^2/(2 T_rot) of particle 1 before and after,
  * and the weight of each cumulant (cumulants.h). */
@@ -93,20 +94,8 @@ static void test_against_collision_rule(void **state)
         double s[GM_CUM_N_PSI][GM_CUM_N_W] = {{0}}, ss[GM_CUM_N_PSI][GM_CUM_N_W] = {{0}};
         double sb[GM_CUM_N_PSI][9] = {{0}}, ssb[GM_CUM_N_PSI][9] = {{0}};
         for (long j = 0; j < samples; j++) {
-            double v[3], c[3], w1[3], w2[3], e[3], un = 0, ne = 0;
-            for (int a = 0; a < 3; a++) {
-                v[a] = sqrt(thk) * gm_rng_normal(&r);
-                c[a] = sqrt(thi) * gm_rng_normal(&r);
-                w1[a] = swk * gm_rng_normal(&r);
-                w2[a] = swi * gm_rng_normal(&r);
-                e[a] = gm_rng_normal(&r);
-                ne += e[a] * e[a];
-            }
-            ne = sqrt(ne);
-            for (int a = 0; a < 3; a++) {
-                e[a] /= ne;
-                un += (v[a] - c[a]) * e[a];
-            }
+            double v[3], c[3], w1[3], w2[3], e[3];
+            double un = mc_pair_state(&r, thk, thi, swk, swi, v, c, w1, w2, e);
             double x1 = sq3(v) / (2 * thk), y1 = Ik * sq3(w1) / (2 * T_rot[k]);
             double x2 = sq3(c) / (2 * thi), y2 = Ii * sq3(w2) / (2 * T_rot[i]);
             double x1p = x1, y1p = y1;

@@ -19,6 +19,7 @@
 #include "core/orientation.h"
 #include "core/rng.h"
 #include "core_fixtures.h"
+#include "mc_pair.h"
 
 static double sq3(const double a[3]) { return a[0] * a[0] + a[1] * a[1] + a[2] * a[2]; }
 static double dot3(const double a[3], const double b[3])
@@ -99,20 +100,8 @@ static void test_against_collision_rule(void **state)
         double cwk = sqrt(mix->mass[k] * Ik / (4.0 * T_tr[k] * T_rot[k]));
         double s[GM_ORI_N_PSI][GM_ORI_N_W] = {{0}}, ss[GM_ORI_N_PSI][GM_ORI_N_W] = {{0}};
         for (long j = 0; j < samples; j++) {
-            double v[3], c[3], w1[3], w2[3], e[3], un = 0, ne = 0;
-            for (int a = 0; a < 3; a++) {
-                v[a] = sqrt(thk) * gm_rng_normal(&r);
-                c[a] = sqrt(thi) * gm_rng_normal(&r);
-                w1[a] = swk * gm_rng_normal(&r);
-                w2[a] = swi * gm_rng_normal(&r);
-                e[a] = gm_rng_normal(&r);
-                ne += e[a] * e[a];
-            }
-            ne = sqrt(ne);
-            for (int a = 0; a < 3; a++) {
-                e[a] /= ne;
-                un += (v[a] - c[a]) * e[a];
-            }
+            double v[3], c[3], w1[3], w2[3], e[3];
+            double un = mc_pair_state(&r, thk, thi, swk, swi, v, c, w1, w2, e);
             double x = sq3(v) / (2 * thk), y = Ik * sq3(w1) / (2 * T_rot[k]);
             double cw = dot3(v, w1) * cwk, cw2 = cw * cw;
             double xp = x, yp = y, cw2p = cw2;

@@ -23,6 +23,7 @@
 #include "core/rng.h"
 #include "core/sonine2.h"
 #include "core_fixtures.h"
+#include "mc_pair.h"
 
 /* psi_1 = v, psi_2 = v (v^2 / (2 theta) - 5/2) */
 static void psis(const double v[3], double th, double p[6])
@@ -51,20 +52,8 @@ static void mc_matrix(const gm_mixture *mix, size_t k, size_t i, const double *T
         T_rot[i] / (0.25 * mix->inertia[i] * mix->mass[i] * mix->diameter[i] * mix->diameter[i]));
     double s1[4] = {0}, s2[4] = {0};
     for (long j = 0; j < samples; j++) {
-        double v[3], c[3], w1[3], w2[3], e[3], un = 0, ne = 0;
-        for (int a = 0; a < 3; a++) {
-            v[a] = sqrt(thk) * gm_rng_normal(&r);
-            c[a] = sqrt(thi) * gm_rng_normal(&r);
-            w1[a] = swk * gm_rng_normal(&r);
-            w2[a] = swi * gm_rng_normal(&r);
-            e[a] = gm_rng_normal(&r);
-            ne += e[a] * e[a];
-        }
-        ne = sqrt(ne);
-        for (int a = 0; a < 3; a++) {
-            e[a] /= ne;
-            un += (v[a] - c[a]) * e[a];
-        }
+        double v[3], c[3], w1[3], w2[3], e[3];
+        double un = mc_pair_state(&r, thk, thi, swk, swi, v, c, w1, w2, e);
         double x[4] = {0};
         if (un > 0) {
             double v1[3];

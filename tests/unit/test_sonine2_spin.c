@@ -23,6 +23,7 @@
 #include "core/sonine2_spin.h"
 #include "core/transport.h"
 #include "core_fixtures.h"
+#include "mc_pair.h"
 
 static void psis(const double v[3], double th, double p[6])
 {
@@ -50,21 +51,10 @@ static void mc_moments(const gm_mixture *mix, size_t k, size_t i, const double *
     double sa = sqrt(T_rot[k] / (mix->inertia[k] * mix->mass[k]));
     double s1[20] = {0}, s2[20] = {0};
     for (long j = 0; j < samples; j++) {
-        double v[3], c[3], w1[3], w2[3], e[3], y[3], un = 0, ne = 0;
-        for (int a = 0; a < 3; a++) {
-            v[a] = sqrt(thk) * gm_rng_normal(&r);
-            c[a] = sqrt(thi) * gm_rng_normal(&r);
-            w1[a] = swk * gm_rng_normal(&r);
-            w2[a] = swi * gm_rng_normal(&r);
-            e[a] = gm_rng_normal(&r);
-            ne += e[a] * e[a];
+        double v[3], c[3], w1[3], w2[3], e[3], y[3];
+        double un = mc_pair_state(&r, thk, thi, swk, swi, v, c, w1, w2, e);
+        for (int a = 0; a < 3; a++)
             y[a] = 0.5 * mix->diameter[k] * w1[a] / sa;
-        }
-        ne = sqrt(ne);
-        for (int a = 0; a < 3; a++) {
-            e[a] /= ne;
-            un += (v[a] - c[a]) * e[a];
-        }
         double x[20] = {0};
         if (un > 0) {
             double v1[3];
