@@ -54,7 +54,12 @@
  * that target, and ISO C mode does not contract): the bytes of a
  * simulation are the same on either, so ranks on different nodes agree. */
 #ifndef GM_DSMC_CLONES /* -DGM_DSMC_CLONES= builds the baseline copy only */
-#if defined(__x86_64__) && defined(__linux__) && defined(__has_attribute)
+/* Not in sanitizer builds: the clones are chosen by an ifunc resolver that
+ * the loader runs before ThreadSanitizer's runtime is up, and the
+ * instrumented resolver crashes there; those builds check correctness, for
+ * which the baseline copy is the same code. */
+#if defined(__x86_64__) && defined(__linux__) && defined(__has_attribute) &&                       \
+    !defined(__SANITIZE_THREAD__) && !defined(__SANITIZE_ADDRESS__)
 #if __has_attribute(target_clones)
 #define GM_DSMC_CLONES __attribute__((target_clones("avx2", "default")))
 #endif
