@@ -99,13 +99,14 @@ req = "build/bench/dsmc/scaling.json"
 with open("bench/dsmc/fig1.json") as f:
     r = json.load(f)
 r["simulation"]["replicas"] = 8
-r["simulation"]["particles"] = 30000
+r["simulation"]["particles"] = 120000
 with open(req, "w") as f:
     json.dump(r, f)
 mpi = os.path.join(BIN, "granmix-mpi")
 configs = [(1, 1), (1, 2), (2, 1)]
 lines += ["## Strong scaling", "",
-          "The Fig. 1 mixture, 30 000 particles x 8 replicas, to t = 1e4: wall time on "
+          "The Fig. 1 mixture, 120 000 particles x 8 replicas, to t = 1e4 (a job of a few "
+          "seconds, so that the fixed set-up and mpirun's start do not dominate): wall time on "
           "ranks x threads (bin/granmix-mpi under mpirun; rank 0's output is checked to be the "
           "bytes of `granmix simulate`).  Efficiency = T(1x1) / (P T(P)), P = ranks x threads. "
           "This machine has 2 cores, so P = 2 is the most it can show; 2 x 2 would share them.",
