@@ -264,6 +264,20 @@ cumulant-check: $(BUILD)/tools/hcs_given_cumulants
 	  "1,1,0.001,0.04935,2.316,0.2967;100,4.641588833612779,0.001,0.04899,0.6656,0.08883;500,7.937005259840998,0.001,0.1244,0.7792,0.2053"
 	$(BUILD)/tools/hcs_given_cumulants 0.5 0.9 \
 	  "1,1,0.001,0.1846,0.2148,0.04531;100,4.641588833612779,0.001,0.07028,0.07895,0.01252;500,7.937005259840998,0.001,0.03684,0.05662,0.01619"
+# make superstat-check: the HCS as a mixture of Maxwellians (core/superstat.h,
+# docs/theory.md 6.9) on Fig. 1, Fig. 2 at beta = -0.5 and at 0.9, then on
+# every mixture of the calibration map against the served extended model.
+.PHONY: superstat-check
+$(BUILD)/tools/superstat_hcs: tools/superstat_hcs.c $(BUILD)/libgmcore.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $< $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
+SUPERSTAT_FIG1 := 1,1,0.001,0.4;100,4.641588833612779,0.001,0.4;500,7.937005259840998,0.001,0.4
+superstat-check: $(BUILD)/tools/superstat_hcs
+	$(BUILD)/tools/superstat_hcs 0.5 0.5 "$(SUPERSTAT_FIG1)"
+	$(BUILD)/tools/superstat_hcs 0.5 -0.5 "$(SUPERSTAT_FIG1)"
+	$(BUILD)/tools/superstat_hcs 0.5 0.9 "$(SUPERSTAT_FIG1)"
+	python3 tools/superstat_map.py $(BUILD)/tools/superstat_hcs data/calibration/map.jsonl \
+	  data/calibration/map_deviations.json
 # ---- end of benchmarks ----------------------------------------------------------
 
 # ---- simulation (core/dsmc.c) -----------------------------------------

@@ -66,14 +66,15 @@ static int pow_base(int j)
 
 /* keep[code] = 1 for the monomials the productions need and every monomial
  * dividing one of them (defined below, with the polynomials) */
-static void needed_codes(unsigned char *keep);
+static void needed_codes(unsigned char *keep, int maxwell_only);
 
 /* The monomials of degree <= DEG that the productions use, closed under
  * division (so that the products of the groups' polynomials and the
- * recursion of add_node stay inside): 270 of the 924. */
-static void index_build(poly_index *ix, unsigned char *keep)
+ * recursion of add_node stay inside): 270 of the 924, far fewer for the
+ * Maxwellian productions alone. */
+static void index_build(poly_index *ix, unsigned char *keep, int maxwell_only)
 {
-    needed_codes(keep);
+    needed_codes(keep, maxwell_only);
     ix->n = 0;
     for (int c = 0; c < NCODE; c++) {
         /* prod n_j! in double: with DEG = 6 the digits of a code reach 6,
@@ -315,10 +316,15 @@ static void mark_terms(unsigned char *keep, const term *t, int n)
     }
 }
 
-static void needed_codes(unsigned char *keep)
+static void needed_codes(unsigned char *keep, int maxwell_only)
 {
     memset(keep, 0, NCODE);
-    for (int psi = 0; psi < GM_CUM_N_PSI; psi++) {
+    for (int psi = 0; maxwell_only && psi < GM_CUM_N_PSI; psi++) {
+        term d[2];
+        int nd = psi_terms(psi, d);
+        mark_terms(keep, d, nd);
+    }
+    for (int psi = 0; !maxwell_only && psi < GM_CUM_N_PSI; psi++) {
         term d[2], w[4], w2[4], w12[16], t[32];
         int nd = psi_terms(psi, d);
         for (int wi = 0; wi < GM_CUM_N_W; wi++) {
@@ -345,6 +351,7 @@ static void needed_codes(unsigned char *keep)
 }
 
 typedef struct pair_work {
+    int maxwell_only; /* the index holds the Maxwellian productions' monomials only */
     poly_index ix;
     rules r;
     double gx[NMONO], gz[NMONO], gxx[NMONO], M[NMONO], mono[NMONO], gs1[NMONO], gs2[NMONO],
@@ -435,7 +442,7 @@ static void pair_eval(pair_work *pw, const gm_mixture *mix, size_t k, size_t i, 
             continue;
         term d[2], w[4], t[8];
         int nd = psi_terms(psi, d);
-        for (int wi = 0; wi < GM_CUM_N_W; wi++) {
+        for (int wi = 0; wi < (pw->maxwell_only ? 1 : GM_CUM_N_W); wi++) {
             int kind = (wi - 1) % 3;
             if (wi != GM_CUM_W_MAXWELL && kind > 0 && (wi < GM_CUM_W_A20_2 ? pc.s_k : pc.s_i) == 0)
                 continue;
@@ -444,7 +451,7 @@ static void pair_eval(pair_work *pw, const gm_mixture *mix, size_t k, size_t i, 
             P[psi][wi] = expect(ix, pw->M, t, nt);
         }
         /* the products: a cumulant of particle 1 times one of particle 2 */
-        for (int q = 0; PB != NULL && q < 3; q++)
+        for (int q = 0; PB != NULL && !pw->maxwell_only && q < 3; q++)
             for (int q2 = 0; q2 < 3; q2++) {
                 if ((q > 0 && pc.s_k == 0) || (q2 > 0 && pc.s_i == 0))
                     continue;
@@ -458,7 +465,7 @@ static void pair_eval(pair_work *pw, const gm_mixture *mix, size_t k, size_t i, 
     }
 }
 
-static pair_work *pair_work_alloc(void)
+static pair_work *pair_work_alloc_for(int maxwell_only)
 {
     pair_work *pw = malloc(sizeof *pw);
     unsigned char *keep = malloc(NCODE);
@@ -467,13 +474,50 @@ static pair_work *pair_work_alloc(void)
         free(keep);
         return NULL;
     }
-    index_build(&pw->ix, keep);
+    pw->maxwell_only = maxwell_only;
+    index_build(&pw->ix, keep, maxwell_only);
     free(keep);
     if (rules_init(&pw->r) != GM_OK) {
         free(pw);
         return NULL;
     }
     return pw;
+}
+
+static pair_work *pair_work_alloc(void) { return pair_work_alloc_for(0); }
+
+struct gm_cumulants_maxwell_ws {
+    pair_work *pw;
+};
+
+gm_cumulants_maxwell_ws *gm_cumulants_maxwell_ws_alloc(void)
+{
+    gm_cumulants_maxwell_ws *w = malloc(sizeof *w);
+    if (w == NULL)
+        return NULL;
+    w->pw = pair_work_alloc_for(1);
+    if (w->pw == NULL) {
+        free(w);
+        return NULL;
+    }
+    return w;
+}
+
+void gm_cumulants_maxwell_ws_free(gm_cumulants_maxwell_ws *w)
+{
+    if (w != NULL)
+        free(w->pw);
+    free(w);
+}
+
+void gm_cumulants_pair_maxwell(gm_cumulants_maxwell_ws *w, const gm_mixture *mix, size_t k,
+                               size_t i, const double *T_tr, const double *T_rot,
+                               double P[GM_CUM_N_PSI])
+{
+    double PW[GM_CUM_N_PSI][GM_CUM_N_W];
+    pair_eval(w->pw, mix, k, i, T_tr, T_rot, PW, NULL);
+    for (int psi = 0; psi < GM_CUM_N_PSI; psi++)
+        P[psi] = PW[psi][GM_CUM_W_MAXWELL];
 }
 
 void gm_cumulants_pair(const gm_mixture *mix, size_t k, size_t i, const double *T_tr,

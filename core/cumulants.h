@@ -66,6 +66,17 @@ enum {
 void gm_cumulants_pair(const gm_mixture *mix, size_t k, size_t i, const double *T_tr,
                        const double *T_rot, double P[GM_CUM_N_PSI][GM_CUM_N_W]);
 
+/* The Maxwellian column of gm_cumulants_pair alone (P[psi] = its
+ * P[psi][GM_CUM_W_MAXWELL], the same arithmetic), through a workspace the
+ * caller keeps: for solvers that need many such integrals
+ * (superstat.h).  The workspace is not shared between threads. */
+typedef struct gm_cumulants_maxwell_ws gm_cumulants_maxwell_ws;
+gm_cumulants_maxwell_ws *gm_cumulants_maxwell_ws_alloc(void);
+void gm_cumulants_maxwell_ws_free(gm_cumulants_maxwell_ws *w);
+void gm_cumulants_pair_maxwell(gm_cumulants_maxwell_ws *w, const gm_mixture *mix, size_t k,
+                               size_t i, const double *T_tr, const double *T_rot,
+                               double P[GM_CUM_N_PSI]);
+
 /* The products of cumulants in the same production: PB[psi][q][r] is the
  * production of psi under the weight W_q(particle 1) W_r(particle 2), q, r
  * = 0, 1, 2 for S2(x), S2(y), S1(x)S1(y) (the factor of a_q(k) a_r(i) in

@@ -1,0 +1,564 @@
+#include "superstat.h"
+
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_eigen.h>
+#include <gsl/gsl_linalg.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "clock.h"
+#include "cumulants.h"
+
+#define K GM_SUPERSTAT_NODES
+#define NPAR 5      /* m1, log s1, m2, log s2, atanh r of a rotating species */
+#define NTERM 30    /* polynomial terms of a pair integral, at most */
+#define NFIT 80     /* exact evaluations a fit uses */
+#define NCHECK 20   /* and the further ones it is checked on */
+#define START_S 0.3 /* the log-normal's spread and correlation at the start */
+#define START_R 0.5
+#define MAX_STEPS 80
+
+/* One species pair's integrals of x, y, x^2, y^2, xy (unscaled energies):
+ * sqrt(S) sum_j co[j] S^a s1^b s2^c rho^d over its terms. */
+typedef struct pair_fit {
+    int n[GM_CUM_N_PSI];
+    unsigned char ex[GM_CUM_N_PSI][NTERM][4];
+    double co[GM_CUM_N_PSI][NTERM];
+} pair_fit;
+
+typedef struct ss_system {
+    const gm_mixture *mix;
+    size_t n, nu;
+    size_t off[GM_SUPERSTAT_MAX_SPECIES + 1];
+    double z[K], w[K]; /* standard normal Gauss-Hermite rule */
+    pair_fit fit[GM_SUPERSTAT_MAX_SPECIES * GM_SUPERSTAT_MAX_SPECIES];
+    /* components: species k's K x K (K without rotation) weights and
+     * temperatures, at the current parameters */
+    size_t nc[GM_SUPERSTAT_MAX_SPECIES];
+    double cw[GM_SUPERSTAT_MAX_SPECIES][K * K], ct[GM_SUPERSTAT_MAX_SPECIES][K * K],
+        cr[GM_SUPERSTAT_MAX_SPECIES][K * K];
+    double energy0; /* <x> of species 0, which fixes the scale */
+    double deadline;
+    int evaluations;
+} ss_system;
+
+static const int degree[GM_CUM_N_PSI] = {1, 1, 2, 2, 2};
+static const int decay[GM_CUM_N_PSI] = {1, 1, 2, 2, 2}; /* in units of zeta */
+
+static int psi_needs_rotation(int psi)
+{
+    return psi == GM_CUM_Y || psi == GM_CUM_YY || psi == GM_CUM_XY;
+}
+
+/* Golub-Welsch for the probabilists' Hermite weight: sum w = 1. */
+static int hermite_rule(double *z, double *w)
+{
+    gsl_matrix *A = gsl_matrix_calloc(K, K), *V = gsl_matrix_alloc(K, K);
+    gsl_vector *ev = gsl_vector_alloc(K);
+    gsl_eigen_symmv_workspace *ws = gsl_eigen_symmv_alloc(K);
+    int status = GM_ENOMEM;
+    if (A != NULL && V != NULL && ev != NULL && ws != NULL) {
+        for (size_t i = 0; i + 1 < K; i++) {
+            gsl_matrix_set(A, i, i + 1, sqrt((double)(i + 1)));
+            gsl_matrix_set(A, i + 1, i, sqrt((double)(i + 1)));
+        }
+        gsl_eigen_symmv(A, ev, V, ws);
+        for (size_t i = 0; i < K; i++) {
+            z[i] = gsl_vector_get(ev, i);
+            w[i] = gsl_matrix_get(V, 0, i) * gsl_matrix_get(V, 0, i);
+        }
+        status = GM_OK;
+    }
+    gsl_matrix_free(A);
+    gsl_matrix_free(V);
+    gsl_vector_free(ev);
+    gsl_eigen_symmv_free(ws);
+    return status;
+}
+
+/* The terms of psi for the pair (k, i); fills row (may be NULL) at the
+ * point (S, rho, sk, si). */
+static int pair_terms(const gm_mixture *mix, size_t k, size_t i, int psi, double S, double rho,
+                      double sk, double si, double *row, unsigned char ex[][4])
+{
+    int n = 0, dg = degree[psi];
+    for (int a = 0; a <= dg; a++)
+        for (int b = 0; a + b <= dg; b++) {
+            int c = dg - a - b;
+            if ((b > 0 && !mix->rotates[k]) || (c > 0 && !mix->rotates[i]))
+                continue;
+            for (int d = 0; d <= 2 * a; d++) {
+                if (row != NULL)
+                    row[n] = sqrt(S) * pow(S, a) * pow(sk, b) * pow(si, c) * pow(rho, d);
+                if (ex != NULL)
+                    ex[n][0] = (unsigned char)a, ex[n][1] = (unsigned char)b,
+                    ex[n][2] = (unsigned char)c, ex[n][3] = (unsigned char)d;
+                n++;
+            }
+        }
+    return n;
+}
+
+static double fit_eval(const pair_fit *f, int psi, double S, double rho, double sk, double si)
+{
+    double pS[3] = {1, S, S * S}, pk[3] = {1, sk, sk * sk}, pi[3] = {1, si, si * si};
+    double pr[5] = {1, rho, rho * rho, rho * rho * rho, rho * rho * rho * rho};
+    double v = 0;
+    for (int j = 0; j < f->n[psi]; j++) {
+        const unsigned char *e = f->ex[psi][j];
+        v += f->co[psi][j] * pS[e[0]] * pk[e[1]] * pi[e[2]] * pr[e[3]];
+    }
+    return sqrt(S) * v;
+}
+
+/* A deterministic uniform in (0, 1): the fit's points need no quality. */
+static double lcg(unsigned long long *state)
+{
+    *state = *state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return ((double)(*state >> 11) + 0.5) / 9007199254740992.0;
+}
+
+static double spin_var(const gm_mixture *mix, size_t k, double T_rot)
+{
+    return mix->rotates[k] ? T_rot / (mix->inertia[k] * mix->mass[k]) : 0.0;
+}
+
+/* Fits every species pair's integrals.  The pair integrals take both
+ * particles' temperatures from arrays indexed by species, so a copy of the
+ * mixture with every species twice lets a species meet itself at another
+ * temperature. */
+static int fit_pairs(ss_system *sys, const double *T_tr, const double *T_rot, gm_error *err)
+{
+    const gm_mixture *mix = sys->mix;
+    size_t n = sys->n, n2 = 2 * n;
+    gm_mixture *twice = gm_mixture_alloc(n2);
+    double *g2 = malloc(n2 * n2 * sizeof *g2), *T1 = malloc(2 * n2 * sizeof *T1);
+    gm_cumulants_maxwell_ws *ws = gm_cumulants_maxwell_ws_alloc();
+    gsl_matrix *A = gsl_matrix_alloc(NFIT, NTERM), *V = gsl_matrix_alloc(NTERM, NTERM);
+    gsl_vector *b = gsl_vector_alloc(NFIT), *sv = gsl_vector_alloc(NTERM),
+               *work = gsl_vector_alloc(NTERM), *c = gsl_vector_alloc(NTERM);
+    int status = GM_OK;
+    gm_error why;
+    if (twice == NULL || g2 == NULL || T1 == NULL || ws == NULL || A == NULL || V == NULL ||
+        b == NULL || sv == NULL || work == NULL || c == NULL) {
+        status = gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the mixture of Maxwellians");
+        goto done;
+    }
+    for (size_t a = 0; a < n2 && status == GM_OK; a++)
+        status = gm_mixture_set_species(twice, a, mix->mass[a % n], mix->diameter[a % n],
+                                        mix->density[a % n], mix->inertia[a % n], &why);
+    for (size_t a = 0; a < n2 && status == GM_OK; a++)
+        for (size_t d = a; d < n2 && status == GM_OK; d++)
+            status = gm_mixture_set_pair_restitution(twice, a, d, mix->eps[(a % n) * n + d % n],
+                                                     mix->beta[(a % n) * n + d % n], &why);
+    for (size_t a = 0; a < n2; a++)
+        for (size_t d = 0; d < n2; d++)
+            g2[a * n2 + d] = mix->g2[(a % n) * n + d % n];
+    if (status == GM_OK)
+        status = gm_mixture_prepare_with_g2(twice, g2, &why);
+    if (status != GM_OK) {
+        status = gm_fail(err, status == GM_ENOMEM ? GM_ENOMEM : GM_ENOCONV, -1, "",
+                         "the mixture of Maxwellians could not copy the mixture: %s", why.message);
+        goto done;
+    }
+    double *Tt = T1, *Tr = T1 + n2;
+    enum { NS = NFIT + NCHECK };
+    double pt[NS][4], u[NS][GM_CUM_N_PSI];
+    for (size_t k = 0; k < n && status == GM_OK; k++)
+        for (size_t i = 0; i < n && status == GM_OK; i++) {
+            pair_fit *f = &sys->fit[k * n + i];
+            unsigned long long state = 0x9E3779B97F4A7C15ULL ^ (k * 131 + i);
+            for (int s = 0; s < NS; s++) {
+                for (size_t a = 0; a < n2; a++)
+                    Tt[a] = T_tr[a % n], Tr[a] = T_rot[a % n];
+                /* within a factor e^2 either side of the start */
+                Tt[k] = T_tr[k] * exp(4.0 * (lcg(&state) - 0.5));
+                Tr[k] = T_rot[k] * exp(4.0 * (lcg(&state) - 0.5));
+                Tt[n + i] = T_tr[i] * exp(4.0 * (lcg(&state) - 0.5));
+                Tr[n + i] = T_rot[i] * exp(4.0 * (lcg(&state) - 0.5));
+                double P[GM_CUM_N_PSI];
+                gm_cumulants_pair_maxwell(ws, twice, k, n + i, Tt, Tr, P);
+                double S = Tt[k] / mix->mass[k] + Tt[n + i] / mix->mass[i];
+                pt[s][0] = S;
+                pt[s][1] = Tt[k] / mix->mass[k] / S;
+                pt[s][2] = spin_var(mix, k, Tr[k]);
+                pt[s][3] = spin_var(mix, i, Tr[n + i]);
+                /* P is per scaled moment: x in units of T_tr,k, y of T_rot,k */
+                double scale[GM_CUM_N_PSI] = {Tt[k], Tr[k], Tt[k] * Tt[k], Tr[k] * Tr[k],
+                                              Tt[k] * Tr[k]};
+                for (int psi = 0; psi < GM_CUM_N_PSI; psi++)
+                    u[s][psi] = scale[psi] * P[psi];
+            }
+            double check = 0.0;
+            for (int psi = 0; psi < GM_CUM_N_PSI; psi++) {
+                f->n[psi] = 0;
+                if (psi_needs_rotation(psi) && !mix->rotates[k])
+                    continue;
+                int nt = pair_terms(mix, k, i, psi, 1, 0.5, 1, 1, NULL, f->ex[psi]);
+                f->n[psi] = nt;
+                gsl_matrix_view Av = gsl_matrix_submatrix(A, 0, 0, NFIT, (size_t)nt);
+                gsl_matrix_view Vv = gsl_matrix_submatrix(V, 0, 0, (size_t)nt, (size_t)nt);
+                gsl_vector_view svv = gsl_vector_subvector(sv, 0, (size_t)nt);
+                gsl_vector_view wv = gsl_vector_subvector(work, 0, (size_t)nt);
+                gsl_vector_view cv = gsl_vector_subvector(c, 0, (size_t)nt);
+                for (int s = 0; s < NFIT; s++) {
+                    double row[NTERM], big = 0.0;
+                    pair_terms(mix, k, i, psi, pt[s][0], pt[s][1], pt[s][2], pt[s][3], row, NULL);
+                    /* rows scaled to their largest term, for the SVD */
+                    for (int j = 0; j < nt; j++)
+                        big = fmax(big, fabs(row[j]));
+                    big = big > 0.0 ? big : 1.0;
+                    for (int j = 0; j < nt; j++)
+                        gsl_matrix_set(&Av.matrix, (size_t)s, (size_t)j, row[j] / big);
+                    gsl_vector_set(b, (size_t)s, u[s][psi] / big);
+                }
+                gsl_linalg_SV_decomp(&Av.matrix, &Vv.matrix, &svv.vector, &wv.vector);
+                double smax = gsl_vector_get(&svv.vector, 0);
+                for (int j = 0; j < nt; j++)
+                    if (gsl_vector_get(&svv.vector, (size_t)j) < 1e-14 * smax)
+                        gsl_vector_set(&svv.vector, (size_t)j, 0.0);
+                gsl_linalg_SV_solve(&Av.matrix, &Vv.matrix, &svv.vector, b, &cv.vector);
+                for (int j = 0; j < nt; j++)
+                    f->co[psi][j] = gsl_vector_get(&cv.vector, (size_t)j);
+                /* the check: points the fit did not use */
+                for (int s = NFIT; s < NS; s++) {
+                    double v = fit_eval(f, psi, pt[s][0], pt[s][1], pt[s][2], pt[s][3]);
+                    if (u[s][psi] != 0.0)
+                        check = fmax(check, fabs(v - u[s][psi]) / fabs(u[s][psi]));
+                    else if (v != 0.0)
+                        check = INFINITY;
+                }
+            }
+            if (!(check <= GM_SUPERSTAT_FIT_CHECK))
+                status = gm_fail(err, GM_ENOCONV, (int)k, "",
+                                 "the pair integrals of species %zu and %zu do not take their "
+                                 "polynomial form (relative miss %.2g)",
+                                 k + 1, i + 1, check);
+        }
+done:
+    gm_mixture_free(twice);
+    free(g2);
+    free(T1);
+    gm_cumulants_maxwell_ws_free(ws);
+    gsl_matrix_free(A);
+    gsl_matrix_free(V);
+    gsl_vector_free(b);
+    gsl_vector_free(sv);
+    gsl_vector_free(work);
+    gsl_vector_free(c);
+    return status;
+}
+
+/* Parameters -> components (weights and the two temperatures of each). */
+static void components(ss_system *sys, const double *x)
+{
+    for (size_t k = 0; k < sys->n; k++) {
+        const double *p = x + sys->off[k];
+        double s1 = exp(p[1]);
+        if (!sys->mix->rotates[k]) {
+            sys->nc[k] = K;
+            for (size_t a = 0; a < K; a++) {
+                sys->cw[k][a] = sys->w[a];
+                sys->ct[k][a] = exp(p[0] + s1 * sys->z[a]);
+                sys->cr[k][a] = 0.0;
+            }
+            continue;
+        }
+        double s2 = exp(p[3]), r = tanh(p[4]), r_c = sqrt(1.0 - r * r);
+        sys->nc[k] = K * K;
+        for (size_t a = 0; a < K; a++)
+            for (size_t b = 0; b < K; b++) {
+                size_t c = K * a + b;
+                sys->cw[k][c] = sys->w[a] * sys->w[b];
+                sys->ct[k][c] = exp(p[0] + s1 * sys->z[a]);
+                sys->cr[k][c] = exp(p[2] + s2 * (r * sys->z[a] + r_c * sys->z[b]));
+            }
+    }
+}
+
+/* <x>, <y>, <x^2>, <y^2>, <xy> of species k (energies, not scaled). */
+static void species_moments(const ss_system *sys, size_t k, double M[GM_CUM_N_PSI])
+{
+    memset(M, 0, GM_CUM_N_PSI * sizeof *M);
+    for (size_t c = 0; c < sys->nc[k]; c++) {
+        double w = sys->cw[k][c], t = sys->ct[k][c], r = sys->cr[k][c];
+        M[GM_CUM_X] += w * 1.5 * t;
+        M[GM_CUM_Y] += w * 1.5 * r;
+        M[GM_CUM_XX] += w * 3.75 * t * t;
+        M[GM_CUM_YY] += w * 3.75 * r * r;
+        M[GM_CUM_XY] += w * 2.25 * t * r;
+    }
+}
+
+/* The balances: for each species its equations (production + decay *
+ * zeta * moment) / (zeta * moment), and log(<x>_0 / its start value). */
+static int balances(ss_system *sys, const double *x, double *F)
+{
+    if (sys->deadline > 0 && gm_clock_seconds() > sys->deadline)
+        return GM_EBUDGET;
+    sys->evaluations++;
+    components(sys, x);
+    const gm_mixture *mix = sys->mix;
+    size_t n = sys->n;
+    double zeta = exp(x[sys->nu - 1]);
+    for (size_t k = 0; k < n; k++) {
+        double G[GM_CUM_N_PSI] = {0}, M[GM_CUM_N_PSI];
+        species_moments(sys, k, M);
+        for (size_t i = 0; i < n; i++) {
+            const pair_fit *f = &sys->fit[k * n + i];
+            for (size_t c = 0; c < sys->nc[k]; c++) {
+                double t1 = sys->ct[k][c] / mix->mass[k];
+                double sk = spin_var(mix, k, sys->cr[k][c]);
+                for (size_t d = 0; d < sys->nc[i]; d++) {
+                    double ww = sys->cw[k][c] * sys->cw[i][d];
+                    double S = t1 + sys->ct[i][d] / mix->mass[i], rho = t1 / S;
+                    double si = spin_var(mix, i, sys->cr[i][d]);
+                    for (int psi = 0; psi < GM_CUM_N_PSI; psi++)
+                        if (f->n[psi] > 0)
+                            G[psi] += ww * fit_eval(f, psi, S, rho, sk, si);
+                }
+            }
+        }
+        double *Fk = F + sys->off[k];
+        int e = 0;
+        for (int psi = 0; psi < GM_CUM_N_PSI; psi++) {
+            if (psi_needs_rotation(psi) && !mix->rotates[k])
+                continue;
+            Fk[e++] = (G[psi] + decay[psi] * zeta * M[psi]) / (zeta * M[psi]);
+        }
+        if (k == 0)
+            F[sys->nu - 1] = log(M[GM_CUM_X] / sys->energy0);
+    }
+    for (size_t j = 0; j < sys->nu; j++)
+        if (!isfinite(F[j]))
+            return GM_ENOCONV;
+    return GM_OK;
+}
+
+static int jacobian(ss_system *sys, double *x, const double *F, gsl_matrix *J, double *Fh)
+{
+    for (size_t j = 0; j < sys->nu; j++) {
+        const double h = 1e-6;
+        double keep = x[j];
+        x[j] = keep + h;
+        int status = balances(sys, x, Fh);
+        x[j] = keep;
+        if (status != GM_OK)
+            return status;
+        for (size_t i = 0; i < sys->nu; i++)
+            gsl_matrix_set(J, i, j, (Fh[i] - F[i]) / h);
+    }
+    return GM_OK;
+}
+
+/* The Newton step J dx = F by SVD (directions below 1e-10 of the largest
+ * singular value dropped: near the family's boundary J is nearly singular). */
+static void newton_step(const gsl_matrix *J, const double *F, double *dx, gsl_matrix *U,
+                        gsl_matrix *V, gsl_vector *sv, gsl_vector *work, size_t nu)
+{
+    gsl_matrix_memcpy(U, J);
+    gsl_linalg_SV_decomp(U, V, sv, work);
+    double smax = gsl_vector_get(sv, 0);
+    for (size_t i = 0; i < nu; i++)
+        if (gsl_vector_get(sv, i) < 1e-10 * smax)
+            gsl_vector_set(sv, i, 0.0);
+    gsl_vector_const_view Fv = gsl_vector_const_view_array(F, nu);
+    gsl_vector_view dv = gsl_vector_view_array(dx, nu);
+    gsl_linalg_SV_solve(U, V, sv, &Fv.vector, &dv.vector);
+}
+
+static double norm2(const double *v, size_t n)
+{
+    double s = 0;
+    for (size_t i = 0; i < n; i++)
+        s += v[i] * v[i];
+    return sqrt(s);
+}
+
+/* Newton with a first finite-difference Jacobian, Broyden's updates after
+ * each accepted step, a fresh Jacobian when a step fails, and a halving
+ * line search. */
+static int solve(ss_system *sys, double *x, double *resid)
+{
+    size_t nu = sys->nu;
+    double *buf = malloc(5 * nu * sizeof *buf);
+    gsl_matrix *J = gsl_matrix_alloc(nu, nu), *U = gsl_matrix_alloc(nu, nu),
+               *V = gsl_matrix_alloc(nu, nu);
+    gsl_vector *sv = gsl_vector_alloc(nu), *work = gsl_vector_alloc(nu);
+    int status = GM_ENOMEM;
+    if (buf == NULL || J == NULL || U == NULL || V == NULL || sv == NULL || work == NULL)
+        goto done;
+    double *F = buf, *Fh = buf + nu, *dx = buf + 2 * nu, *xt = buf + 3 * nu, *Jdx = buf + 4 * nu;
+    status = balances(sys, x, F);
+    if (status == GM_OK)
+        status = jacobian(sys, x, F, J, Fh);
+    if (status != GM_OK)
+        goto done;
+    int fresh = 1;
+    double nf = norm2(F, nu);
+    for (int step = 0; step < MAX_STEPS && nf > 1e-11; step++) {
+        newton_step(J, F, dx, U, V, sv, work, nu);
+        double lam = 1.0, nh = 0.0;
+        int ok = 0;
+        for (int ls = 0; ls < 12 && !ok; ls++, lam *= 0.5) {
+            for (size_t j = 0; j < nu; j++)
+                xt[j] = x[j] - lam * dx[j];
+            status = balances(sys, xt, Fh);
+            if (status == GM_EBUDGET)
+                goto done;
+            nh = status == GM_OK ? norm2(Fh, nu) : INFINITY;
+            ok = isfinite(nh) && nh < (1.0 - 0.1 * lam) * nf;
+            if (ok)
+                break;
+        }
+        if (!ok) {
+            if (fresh)
+                break; /* no descent even along a fresh Jacobian's step */
+            status = jacobian(sys, x, F, J, Fh);
+            if (status != GM_OK)
+                break;
+            fresh = 1;
+            continue;
+        }
+        /* Broyden: J += (dF - J s) s^T / (s^T s), s = -lam dx */
+        double ss = 0.0;
+        for (size_t j = 0; j < nu; j++) {
+            dx[j] *= -lam;
+            ss += dx[j] * dx[j];
+        }
+        for (size_t i = 0; i < nu; i++) {
+            Jdx[i] = 0.0;
+            for (size_t j = 0; j < nu; j++)
+                Jdx[i] += gsl_matrix_get(J, i, j) * dx[j];
+        }
+        for (size_t i = 0; i < nu; i++)
+            for (size_t j = 0; j < nu; j++)
+                gsl_matrix_set(J, i, j,
+                               gsl_matrix_get(J, i, j) + (Fh[i] - F[i] - Jdx[i]) * dx[j] / ss);
+        fresh = 0;
+        memcpy(x, xt, nu * sizeof *x);
+        memcpy(F, Fh, nu * sizeof *F);
+        nf = nh;
+    }
+    *resid = nf;
+    status = nf < GM_SUPERSTAT_TOLERANCE ? GM_OK : GM_ENOCONV;
+done:
+    free(buf);
+    gsl_matrix_free(J);
+    gsl_matrix_free(U);
+    gsl_matrix_free(V);
+    gsl_vector_free(sv);
+    gsl_vector_free(work);
+    return status;
+}
+
+int gm_superstat_hcs(const gm_mixture *mix, double deadline, double zeta_start, double *T_tr,
+                     double *T_rot, double *a20, double *a02, double *a11, gm_superstat_result *res,
+                     gm_error *err)
+{
+    size_t n = mix->n;
+    if (n > GM_SUPERSTAT_MAX_SPECIES)
+        return gm_fail(err, GM_ENOCONV, -1, "",
+                       "the mixture of Maxwellians is solved for at most %d species",
+                       GM_SUPERSTAT_MAX_SPECIES);
+    ss_system *sys = calloc(1, sizeof *sys);
+    double *x = NULL;
+    if (sys == NULL || hermite_rule(sys->z, sys->w) != GM_OK) {
+        free(sys);
+        return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the mixture of Maxwellians");
+    }
+    sys->mix = mix;
+    sys->n = n;
+    sys->deadline = deadline;
+    for (size_t k = 0; k < n; k++)
+        sys->off[k + 1] = sys->off[k] + (mix->rotates[k] ? NPAR : 2);
+    sys->nu = sys->off[n] + 1;
+    sys->energy0 = 1.5 * T_tr[0];
+    int status = fit_pairs(sys, T_tr, T_rot, err);
+    if (status != GM_OK)
+        goto done;
+    x = malloc(sys->nu * sizeof *x);
+    if (x == NULL) {
+        status = gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the mixture of Maxwellians");
+        goto done;
+    }
+    /* the start: the paper's temperatures as the means, a moderate spread */
+    for (size_t k = 0; k < n; k++) {
+        double *p = x + sys->off[k];
+        p[0] = log(T_tr[k]) - START_S * START_S / 2;
+        p[1] = log(START_S);
+        if (mix->rotates[k]) {
+            p[2] = log(T_rot[k]) - START_S * START_S / 2;
+            p[3] = log(START_S);
+            p[4] = atanh(START_R);
+        }
+    }
+    x[sys->nu - 1] = log(zeta_start);
+    double resid = NAN;
+    status = solve(sys, x, &resid);
+    if (status == GM_EBUDGET) {
+        status = gm_fail(err, GM_EBUDGET, -1, "",
+                         "the time budget ran out in the mixture-of-Maxwellians HCS");
+        goto done;
+    }
+    if (status == GM_ENOMEM) {
+        status = gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the mixture of Maxwellians");
+        goto done;
+    }
+    double largest_r = 0.0;
+    for (size_t k = 0; k < n; k++)
+        if (mix->rotates[k])
+            largest_r = fmax(largest_r, fabs(tanh(x[sys->off[k] + 4])));
+    if (status != GM_OK) {
+        status = gm_fail(err, GM_ENOCONV, -1, "",
+                         "the mixture-of-Maxwellians HCS has no root (the balances miss by "
+                         "%.2g at best)",
+                         resid);
+        goto done;
+    }
+    if (!(largest_r < GM_SUPERSTAT_R_MAX)) {
+        status = gm_fail(err, GM_ENOCONV, -1, "",
+                         "the mixture-of-Maxwellians HCS has its root on the family's boundary "
+                         "(correlation %.4g)",
+                         largest_r);
+        goto done;
+    }
+    components(sys, x);
+    /* the state is one of a family T -> c T, zeta -> sqrt(c) zeta: the
+     * member whose species 0 has exactly the requested temperature */
+    double M0[GM_CUM_N_PSI];
+    species_moments(sys, 0, M0);
+    double scale = T_tr[0] / (M0[GM_CUM_X] / 1.5);
+    for (size_t k = 0; k < n; k++) {
+        double M[GM_CUM_N_PSI];
+        species_moments(sys, k, M);
+        double t = scale * M[GM_CUM_X] / 1.5, r = scale * M[GM_CUM_Y] / 1.5;
+        T_tr[k] = k == 0 ? T_tr[0] : t;
+        a20[k] = M[GM_CUM_XX] / (3.75 * t * t) - 1.0;
+        if (mix->rotates[k]) {
+            T_rot[k] = r;
+            a02[k] = M[GM_CUM_YY] / (3.75 * r * r) - 1.0;
+            a11[k] = M[GM_CUM_XY] / (2.25 * t * r) - 1.0;
+        } else {
+            a02[k] = a11[k] = NAN;
+        }
+    }
+    res->cooling_rate = sqrt(scale) * exp(x[sys->nu - 1]);
+    for (size_t k = 0; k < n; k++) {
+        const double *p = x + sys->off[k];
+        int rotates = mix->rotates[k];
+        res->param[k][0] = p[0] + log(scale);
+        res->param[k][1] = exp(p[1]);
+        res->param[k][2] = rotates ? p[2] + log(scale) : 0.0;
+        res->param[k][3] = rotates ? exp(p[3]) : 0.0;
+        res->param[k][4] = rotates ? tanh(p[4]) : 0.0;
+    }
+    res->residual = resid;
+    res->largest_r = largest_r;
+    res->evaluations = sys->evaluations;
+done:
+    free(x);
+    free(sys);
+    return status;
+}

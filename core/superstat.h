@@ -1,0 +1,85 @@
+/* The extended model's homogeneous cooling state as a mixture of
+ * Maxwellians (docs/theory.md 6.9).
+ *
+ * Each species' distribution of velocity and spin is a superposition of
+ * product Maxwellians M(v; theta_v) M(w; theta_w) whose two temperatures
+ * are spread log-normally and correlated:
+ *
+ *   f_k = int N(log theta_v, log theta_w; m1, m2, s1, s2, r) M(v) M(w),
+ *
+ * five parameters per rotating species (two for one that does not rotate).
+ * The HCS fixes them by the exact balances of <x>, <y>, <x^2>, <y^2>, <xy>
+ * (x, y the translational and rotational energies; <x> and <x^2> alone
+ * without rotation): every production is a sum over pairs of components of
+ * exact Maxwellian-pair integrals, and every moment decays at its HCS rate
+ * (zeta for the energies, 2 zeta for their products).  The cumulants follow:
+ * a20 = <x^2>/<x>^2 (15/4 -> 1) - 1 and so on.
+ *
+ * Why this form: where the spin's distribution has a heavy tail (spin_tail.h)
+ * a Sonine polynomial cannot hold it, while a spread of temperatures can;
+ * and a correlated spread makes a fast-spinning particle a fast-moving one,
+ * which collides more often and so loses its spin sooner, the effect that
+ * keeps the simulated fourth moments finite.  Near the Maxwellian it is the
+ * first Sonine theory (a20 = exp(s1^2) - 1 ...).  What it cannot describe:
+ * a negative cumulant (a mixture of Gaussians is never flatter than one),
+ * and a11^2 > a20 a02 (the correlation of two temperatures is bounded);
+ * there it has no root.
+ *
+ * Not (yet) part of the served extended model: on the calibration map it
+ * brings the extended temperatures closer to the simulations (mean
+ * deviation 5.9 -> 5.1 %, median 2.4 -> 1.9 %), but the map's estimate of
+ * the extended model's error then brackets fewer held-out checks (751 ->
+ * 740 of 778), the condition set for adopting it; docs/theory.md 6.9.
+ * tools/superstat_hcs.c and `make superstat-check` run it.
+ *
+ * The log-normal is integrated by a GM_SUPERSTAT_NODES-point Gauss-Hermite
+ * rule per direction (5: the temperature ratios of the paper's Fig. 1
+ * mixture change by < 1e-4 relative from 5 to 7 nodes, by 1 % from 3 to 5).
+ * The Maxwellian pair integrals are gm_cumulants_pair_maxwell's; over a
+ * species pair they are exactly sqrt(S) times a polynomial in S, rho and the
+ * two spin variances (S = T1/m1 + T2/m2, rho = T1/(m1 S)), whose
+ * coefficients are fitted to 80 exact evaluations and checked on 20 more. */
+#ifndef GM_SUPERSTAT_H
+#define GM_SUPERSTAT_H
+
+#include <stddef.h>
+
+#include "mixture.h"
+#include "status.h"
+
+#define GM_SUPERSTAT_NODES 5
+/* A root: the balances (each relative to its time side) hold to this. */
+#define GM_SUPERSTAT_TOLERANCE 1e-9
+/* A root with a correlation |r| beyond this sits on the family's boundary
+ * (the two temperatures one variable): not accepted. */
+#define GM_SUPERSTAT_R_MAX 0.999
+/* The mixtures it is solved for: the solve costs n^3 (nodes)^4; the
+ * calibration map that tested it has up to 3 species. */
+#define GM_SUPERSTAT_MAX_SPECIES 4
+/* The polynomial form of the pair integrals must reproduce the exact ones
+ * to this (relative) on the check points, or the solve gives up. */
+#define GM_SUPERSTAT_FIT_CHECK 1e-8
+
+typedef struct gm_superstat_result {
+    double cooling_rate; /* zeta of the state */
+    double residual;     /* the balances' largest relative miss (2-norm) */
+    double largest_r;    /* max |r| over the rotating species */
+    int evaluations;     /* of the balances */
+    /* per species: m1, s1, m2, s2, r (the log-normal: means and spreads of
+     * ln theta_v, ln theta_w, their correlation; m2, s2, r 0 without
+     * rotation), in the scale of the returned temperatures */
+    double param[GM_SUPERSTAT_MAX_SPECIES][5];
+} gm_superstat_result;
+
+/* Solves the HCS of mix (prepared; at most GM_SUPERSTAT_MAX_SPECIES
+ * species) from the paper's HCS in T_tr, T_rot (T_tr[0] fixes the scale;
+ * zeta_start its cooling rate).  On GM_OK: T_tr, T_rot (the state's
+ * temperatures), a20, a02, a11 (NaN for a02, a11 of a species that does not
+ * rotate), res.  GM_ENOCONV (arrays untouched, err says why): no root, a
+ * root on the boundary, or more species than the limit.  GM_EBUDGET past
+ * deadline (> 0, gm_clock_seconds), GM_ENOMEM. */
+int gm_superstat_hcs(const gm_mixture *mix, double deadline, double zeta_start, double *T_tr,
+                     double *T_rot, double *a20, double *a02, double *a11, gm_superstat_result *res,
+                     gm_error *err);
+
+#endif

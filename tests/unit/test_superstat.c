@@ -1,0 +1,246 @@
+/* The HCS as a mixture of Maxwellians (core/superstat.h).  The solver
+ * assembles its balances from a polynomial form of the pair integrals; here
+ * the state it returns is checked against the exact pair integrals
+ * themselves (gm_cumulants_pair, one pseudo-species per component of an
+ * independently built Gauss-Hermite rule), and its cumulants against the
+ * log-normal's closed forms; then what it refuses, and why. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include <gsl/gsl_integration.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/clock.h"
+#include "core/cumulants.h"
+#include "core/hcs.h"
+#include "core/superstat.h"
+#include "core_fixtures.h"
+
+#define NODES GM_SUPERSTAT_NODES
+
+/* The paper's HCS of mix (T_tr[0] = 1). */
+static void paper_hcs(const gm_mixture *mix, double *T_tr, double *T_rot, double *zeta)
+{
+    gm_hcs_workspace *w = gm_hcs_alloc(mix);
+    gm_hcs_result res;
+    assert_int_equal(gm_hcs_solve(w, 1.0, NULL, NULL, 0, T_tr, T_rot, &res, NULL), GM_OK);
+    gm_hcs_free(w);
+    *zeta = res.cooling_rate;
+}
+
+/* Standard normal nodes and weights from GSL's Hermite rule (weight
+ * exp(-t^2): z = sqrt 2 t, w / sqrt pi), not the solver's own. */
+static void normal_rule(double *z, double *w)
+{
+    gsl_integration_fixed_workspace *fw =
+        gsl_integration_fixed_alloc(gsl_integration_fixed_hermite, NODES, 0.0, 1.0, 0.0, 0.0);
+    const double *t = gsl_integration_fixed_nodes(fw), *wt = gsl_integration_fixed_weights(fw);
+    for (int i = 0; i < NODES; i++) {
+        z[i] = M_SQRT2 * t[i];
+        w[i] = wt[i] / sqrt(M_PI);
+    }
+    gsl_integration_fixed_free(fw);
+}
+
+/* Every balance of the state res (for mix) from the exact pair integrals:
+ * the largest |production + decay zeta moment| / (zeta moment). */
+static double worst_balance(const gm_mixture *mix, const gm_superstat_result *res)
+{
+    size_t n = mix->n, per = NODES * NODES, M = n * per;
+    double z[NODES], w[NODES];
+    normal_rule(z, w);
+    gm_mixture *comp = gm_mixture_alloc(M);
+    double *g2 = malloc(M * M * sizeof *g2), *cw = malloc(3 * M * sizeof *cw);
+    double *ct = cw + M, *cr = cw + 2 * M;
+    for (size_t a = 0; a < M; a++) {
+        size_t k = a / per, ia = (a % per) / NODES, ib = a % NODES;
+        gm_mixture_set_species(comp, a, mix->mass[k], mix->diameter[k], mix->density[k],
+                               mix->inertia[k], NULL);
+        const double *p = res->param[k];
+        int rot = mix->rotates[k];
+        /* without rotation the spin direction of the rule is not used:
+         * weight on its first node only, the whole of it */
+        cw[a] = rot ? w[ia] * w[ib] : (ib == 0 ? w[ia] : 0.0);
+        ct[a] = exp(p[0] + p[1] * z[ia]);
+        cr[a] = rot ? exp(p[2] + p[3] * (p[4] * z[ia] + sqrt(1 - p[4] * p[4]) * z[ib])) : 1.0;
+        for (size_t b = 0; b < M; b++)
+            g2[a * M + b] = mix->g2[k * n + b / per];
+    }
+    for (size_t a = 0; a < M; a++)
+        for (size_t b = a; b < M; b++)
+            gm_mixture_set_pair_restitution(comp, a, b, mix->eps[(a / per) * n + b / per],
+                                            mix->beta[(a / per) * n + b / per], NULL);
+    assert_int_equal(gm_mixture_prepare_with_g2(comp, g2, NULL), GM_OK);
+    /* the Maxwellian column of gm_cumulants_pair, bit for bit
+     * (test_maxwell_column), without its per-call set-up */
+    gm_cumulants_maxwell_ws *ws = gm_cumulants_maxwell_ws_alloc();
+    double worst = 0;
+    const int decay[GM_CUM_N_PSI] = {1, 1, 2, 2, 2};
+    for (size_t k = 0; k < n; k++) {
+        double G[GM_CUM_N_PSI] = {0}, Mo[GM_CUM_N_PSI] = {0};
+        for (size_t a = k * per; a < (k + 1) * per; a++) {
+            if (cw[a] == 0.0)
+                continue;
+            double t = ct[a], r = cr[a];
+            double scale[GM_CUM_N_PSI] = {t, r, t * t, r * r, t * r};
+            Mo[0] += cw[a] * 1.5 * t, Mo[1] += cw[a] * 1.5 * r, Mo[2] += cw[a] * 3.75 * t * t;
+            Mo[3] += cw[a] * 3.75 * r * r, Mo[4] += cw[a] * 2.25 * t * r;
+            for (size_t b = 0; b < M; b++) {
+                if (cw[b] == 0.0)
+                    continue;
+                double P[GM_CUM_N_PSI];
+                gm_cumulants_pair_maxwell(ws, comp, a, b, ct, cr, P);
+                for (int psi = 0; psi < GM_CUM_N_PSI; psi++)
+                    G[psi] += cw[a] * cw[b] * scale[psi] * P[psi];
+            }
+        }
+        for (int psi = 0; psi < GM_CUM_N_PSI; psi++) {
+            if (!mix->rotates[k] && psi != GM_CUM_X && psi != GM_CUM_XX)
+                continue;
+            double zeta = res->cooling_rate;
+            worst = fmax(worst, fabs(G[psi] + decay[psi] * zeta * Mo[psi]) / (zeta * Mo[psi]));
+        }
+    }
+    gm_cumulants_maxwell_ws_free(ws);
+    gm_mixture_free(comp);
+    free(g2);
+    free(cw);
+    return worst;
+}
+
+static void solve_and_check(gm_mixture *mix, double tolerance)
+{
+    size_t n = mix->n;
+    double T_tr[GM_SUPERSTAT_MAX_SPECIES], T_rot[GM_SUPERSTAT_MAX_SPECIES], zeta;
+    double a20[GM_SUPERSTAT_MAX_SPECIES], a02[GM_SUPERSTAT_MAX_SPECIES],
+        a11[GM_SUPERSTAT_MAX_SPECIES];
+    paper_hcs(mix, T_tr, T_rot, &zeta);
+    gm_superstat_result res;
+    gm_error err;
+    assert_int_equal(gm_superstat_hcs(mix, 0, zeta, T_tr, T_rot, a20, a02, a11, &res, &err), GM_OK);
+    assert_true(res.residual < GM_SUPERSTAT_TOLERANCE);
+    assert_rel(T_tr[0], 1.0, 0.0); /* the requested scale, exactly */
+    double worst = worst_balance(mix, &res);
+    printf("  %zu species: balances from the exact integrals hold to %.2g\n", n, worst);
+    assert_true(worst < tolerance);
+    /* the log-normal's moments: <theta^2>/<theta>^2 = exp(s^2) and
+     * <theta_v theta_w>/(<theta_v><theta_w>) = exp(r s1 s2); the 5-point
+     * rule integrates them to 1e-5 and 2e-4 at Fig. 1's largest spreads
+     * (s1 = 0.47, s2 = 0.76): its own truncation, not the solver's */
+    for (size_t k = 0; k < n; k++) {
+        const double *p = res.param[k];
+        assert_rel(1 + a20[k], exp(p[1] * p[1]), 5e-4);
+        assert_rel(T_tr[k], exp(p[0] + p[1] * p[1] / 2), 5e-4);
+        if (!mix->rotates[k])
+            continue;
+        assert_rel(1 + a02[k], exp(p[3] * p[3]), 5e-4);
+        assert_rel(1 + a11[k], exp(p[4] * p[1] * p[3]), 5e-4);
+        assert_rel(T_rot[k], exp(p[2] + p[3] * p[3] / 2), 5e-4);
+    }
+}
+
+static void test_one_species_state(void **state)
+{
+    (void)state;
+    gm_mixture *mix = fixture_one(0.5, 0.5, 0.4);
+    solve_and_check(mix, 1e-7);
+    gm_mixture_free(mix);
+}
+
+static void test_fig1_state(void **state)
+{
+    (void)state;
+    gm_mixture *mix = fixture_fig1();
+    solve_and_check(mix, 1e-7);
+    gm_mixture_free(mix);
+}
+
+/* The polynomial form's input: the Maxwellian column, bit for bit. */
+static void test_maxwell_column(void **state)
+{
+    (void)state;
+    gm_mixture *mix = fixture_fig1();
+    double T_tr[3] = {1.0, 17.0, 23.0}, T_rot[3] = {1.3, 25.0, 40.0};
+    gm_cumulants_maxwell_ws *ws = gm_cumulants_maxwell_ws_alloc();
+    for (size_t k = 0; k < 3; k++)
+        for (size_t i = 0; i < 3; i++) {
+            double P[GM_CUM_N_PSI][GM_CUM_N_W], Q[GM_CUM_N_PSI];
+            gm_cumulants_pair(mix, k, i, T_tr, T_rot, P);
+            gm_cumulants_pair_maxwell(ws, mix, k, i, T_tr, T_rot, Q);
+            for (int psi = 0; psi < GM_CUM_N_PSI; psi++)
+                assert_true(Q[psi] == P[psi][GM_CUM_W_MAXWELL]);
+        }
+    gm_cumulants_maxwell_ws_free(ws);
+    gm_mixture_free(mix);
+}
+
+/* Fig. 2 at beta = -0.5: the light species would need its two
+ * temperatures more correlated than the family allows; no root, said so,
+ * and the arrays left as they were. */
+static void test_no_root_is_refused(void **state)
+{
+    (void)state;
+    gm_mixture *mix = fixture_fig1();
+    gm_mixture_set_restitution(mix, 0.5, -0.5, NULL);
+    gm_mixture_prepare(mix, NULL);
+    double T_tr[3], T_rot[3], zeta, a[9] = {0};
+    paper_hcs(mix, T_tr, T_rot, &zeta);
+    double keep[3];
+    memcpy(keep, T_tr, sizeof keep);
+    gm_superstat_result res;
+    gm_error err;
+    assert_int_equal(gm_superstat_hcs(mix, 0, zeta, T_tr, T_rot, a, a + 3, a + 6, &res, &err),
+                     GM_ENOCONV);
+    assert_non_null(strstr(err.message, "no root"));
+    assert_memory_equal(keep, T_tr, sizeof keep);
+    gm_mixture_free(mix);
+}
+
+static void test_limits(void **state)
+{
+    (void)state;
+    gm_mixture *mix = fixture_fig1();
+    double T_tr[3], T_rot[3], zeta, a[9];
+    paper_hcs(mix, T_tr, T_rot, &zeta);
+    gm_superstat_result res;
+    gm_error err;
+    /* a deadline already past */
+    assert_int_equal(gm_superstat_hcs(mix, gm_clock_seconds() - 1.0, zeta, T_tr, T_rot, a, a + 3,
+                                      a + 6, &res, &err),
+                     GM_EBUDGET);
+    gm_mixture_free(mix);
+    /* more species than it is solved for */
+    gm_mixture *big = gm_mixture_alloc(GM_SUPERSTAT_MAX_SPECIES + 1);
+    for (size_t k = 0; k <= GM_SUPERSTAT_MAX_SPECIES; k++)
+        gm_mixture_set_species(big, k, 1.0 + k, 1.0, 0.01, 0.4, NULL);
+    gm_mixture_set_restitution(big, 0.5, 0.5, NULL);
+    gm_mixture_prepare(big, NULL);
+    double Tb[GM_SUPERSTAT_MAX_SPECIES + 1], Rb[GM_SUPERSTAT_MAX_SPECIES + 1],
+        ab[3 * (GM_SUPERSTAT_MAX_SPECIES + 1)];
+    paper_hcs(big, Tb, Rb, &zeta);
+    assert_int_equal(gm_superstat_hcs(big, 0, zeta, Tb, Rb, ab, ab + 5, ab + 10, &res, &err),
+                     GM_ENOCONV);
+    assert_non_null(strstr(err.message, "at most"));
+    gm_mixture_free(big);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_one_species_state),
+        cmocka_unit_test(test_fig1_state),
+        cmocka_unit_test(test_maxwell_column),
+        cmocka_unit_test(test_no_root_is_refused),
+        cmocka_unit_test(test_limits),
+    };
+    int failed = cmocka_run_group_tests(tests, NULL, NULL);
+    size_t total = sizeof tests / sizeof tests[0];
+    printf("%zu passed, %d failed\n", total - (size_t)failed, failed);
+    return failed ? 1 : 0;
+}
