@@ -29,7 +29,8 @@
  * brings the extended temperatures closer to the simulations (mean
  * deviation 5.9 -> 5.1 %, median 2.4 -> 1.9 %), but the map's estimate of
  * the extended model's error then brackets fewer held-out checks (751 ->
- * 740 of 778), the condition set for adopting it; docs/theory.md 6.9.
+ * 740 of 778; 748 with a calibration group of its own), the condition set
+ * for adopting it; docs/theory.md 6.9.
  * tools/superstat_hcs.c and `make superstat-check` run it.
  *
  * The log-normal is integrated by a GM_SUPERSTAT_NODES-point Gauss-Hermite
