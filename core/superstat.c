@@ -1,7 +1,9 @@
+/* The HCS as a mixture of Maxwellians (superstat.h): the pair integrals in
+ * their polynomial form, the balances over the components, their solve. */
 #include "superstat.h"
 
-#include <gsl/gsl_blas.h>
 #include <gsl/gsl_eigen.h>
+#include <gsl/gsl_errno.h>
 #include <gsl/gsl_linalg.h>
 #include <math.h>
 #include <stdlib.h>
@@ -475,6 +477,9 @@ int gm_superstat_hcs(const gm_mixture *mix, double deadline, double zeta_start, 
         sys->off[k + 1] = sys->off[k] + (mix->rotates[k] ? NPAR : 2);
     sys->nu = sys->off[n] + 1;
     sys->energy0 = 1.5 * T_tr[0];
+    /* a failed decomposition is a status here, not an abort (as in
+     * cumulants.c); the handler is put back on every way out */
+    gsl_error_handler_t *old_handler = gsl_set_error_handler_off();
     int status = fit_pairs(sys, T_tr, T_rot, err);
     if (status != GM_OK)
         goto done;
@@ -558,6 +563,7 @@ int gm_superstat_hcs(const gm_mixture *mix, double deadline, double zeta_start, 
     res->largest_r = largest_r;
     res->evaluations = sys->evaluations;
 done:
+    gsl_set_error_handler(old_handler);
     free(x);
     free(sys);
     return status;
