@@ -1,9 +1,11 @@
 /* The HCS as a mixture of Maxwellians (core/superstat.h).  The solver
  * assembles its balances from a polynomial form of the pair integrals; here
- * the state it returns is checked against the exact pair integrals
- * themselves (gm_cumulants_pair, one pseudo-species per component of an
- * independently built Gauss-Hermite rule), and its cumulants against the
- * log-normal's closed forms; then what it refuses, and why. */
+ * the state it returns is checked two ways: against the exact pair
+ * integrals themselves (gm_cumulants_pair, one pseudo-species per component
+ * of an independently built Gauss-Hermite rule), and against a Monte-Carlo
+ * average of the collision rule (gm_dsmc_collide) over particles drawn from
+ * the continuous log-normal; its cumulants against the log-normal's closed
+ * forms; then what it refuses, and why. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -18,9 +20,12 @@
 
 #include "core/clock.h"
 #include "core/cumulants.h"
+#include "core/dsmc.h"
 #include "core/hcs.h"
+#include "core/rng.h"
 #include "core/superstat.h"
 #include "core_fixtures.h"
+#include "mc_pair.h"
 
 #define NODES GM_SUPERSTAT_NODES
 
@@ -161,6 +166,74 @@ static void test_fig1_state(void **state)
     gm_mixture_free(mix);
 }
 
+/* One species at eps = beta = 0.5: every balance of the returned state by
+ * a seeded average of the collision rule.  Both particles are drawn from
+ * the log-normal itself (not the solver's nodes: their difference, 1e-5
+ * in the moments, is far below the sampling error); the production of psi
+ * per particle is n sigma^2 g2 * 4 pi * E[max(g.e, 0) (psi' - psi)], e
+ * uniform on the sphere. */
+static void test_balances_against_collision_rule(void **state)
+{
+    (void)state;
+    gm_mixture *mix = fixture_one(0.5, 0.5, 0.4);
+    double T_tr[1], T_rot[1], zeta, a20[1], a02[1], a11[1];
+    paper_hcs(mix, T_tr, T_rot, &zeta);
+    gm_superstat_result res;
+    assert_int_equal(gm_superstat_hcs(mix, 0, zeta, T_tr, T_rot, a20, a02, a11, &res, NULL), GM_OK);
+    const double *p = res.param[0];
+    double m = mix->mass[0], sigma = mix->diameter[0];
+    double I = mix->inertia[0] * m * sigma * sigma / 4.0;
+    gm_dsmc_pair pair;
+    gm_dsmc_pair_init(mix, 0, 0, &pair);
+    gm_rng r;
+    gm_rng_seed(&r, 20261212, 3);
+    const long samples = 4000000;
+    double sum[GM_CUM_N_PSI] = {0}, sum2[GM_CUM_N_PSI] = {0};
+    for (long n = 0; n < samples; n++) {
+        double th[2], tw[2];
+        for (int j = 0; j < 2; j++) {
+            double za = gm_rng_normal(&r), zb = gm_rng_normal(&r);
+            th[j] = exp(p[0] + p[1] * za);
+            tw[j] = exp(p[2] + p[3] * (p[4] * za + sqrt(1 - p[4] * p[4]) * zb));
+        }
+        double v1[3], v2[3], w1[3], w2[3], e[3];
+        double un = mc_pair_state(&r, th[0] / m, th[1] / m, sqrt(tw[0] / I), sqrt(tw[1] / I), v1,
+                                  v2, w1, w2, e);
+        if (!(un > 0.0))
+            continue;
+        double x0 = 0.5 * m * (v1[0] * v1[0] + v1[1] * v1[1] + v1[2] * v1[2]);
+        double y0 = 0.5 * I * (w1[0] * w1[0] + w1[1] * w1[1] + w1[2] * w1[2]);
+        gm_dsmc_collide(&pair, e, v1, w1, v2, w2, 0);
+        double x1 = 0.5 * m * (v1[0] * v1[0] + v1[1] * v1[1] + v1[2] * v1[2]);
+        double y1 = 0.5 * I * (w1[0] * w1[0] + w1[1] * w1[1] + w1[2] * w1[2]);
+        double d[GM_CUM_N_PSI] = {x1 - x0, y1 - y0, x1 * x1 - x0 * x0, y1 * y1 - y0 * y0,
+                                  x1 * y1 - x0 * y0};
+        for (int q = 0; q < GM_CUM_N_PSI; q++) {
+            sum[q] += un * d[q];
+            sum2[q] += un * un * d[q] * d[q];
+        }
+    }
+    double pref = mix->density[0] * sigma * sigma * mix->g2[0] * 4.0 * M_PI;
+    /* the state's own moments: each balance is J = -decay zeta <psi> */
+    double Tt = T_tr[0], Tr = T_rot[0];
+    double mom[GM_CUM_N_PSI] = {1.5 * Tt, 1.5 * Tr, 3.75 * Tt * Tt * (1 + a20[0]),
+                                3.75 * Tr * Tr * (1 + a02[0]), 2.25 * Tt * Tr * (1 + a11[0])};
+    const double decay[GM_CUM_N_PSI] = {1, 1, 2, 2, 2};
+    double worst = 0.0;
+    for (int q = 0; q < GM_CUM_N_PSI; q++) {
+        double mean = sum[q] / (double)samples;
+        double err = sqrt((sum2[q] / (double)samples - mean * mean) / (double)samples);
+        double want = -decay[q] * res.cooling_rate * mom[q];
+        double z = (pref * mean - want) / (pref * err);
+        print_message(
+            "psi %d: collision rule %.6g +- %.2g, the state's balance %.6g (%.1f sigma)\n", q,
+            pref * mean, pref * err, want, z);
+        worst = fmax(worst, fabs(z));
+    }
+    gm_mixture_free(mix);
+    assert_true(worst < 4.5);
+}
+
 /* The polynomial form's input: the Maxwellian column, bit for bit. */
 static void test_maxwell_column(void **state)
 {
@@ -235,6 +308,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_one_species_state),
         cmocka_unit_test(test_fig1_state),
+        cmocka_unit_test(test_balances_against_collision_rule),
         cmocka_unit_test(test_maxwell_column),
         cmocka_unit_test(test_no_root_is_refused),
         cmocka_unit_test(test_limits),
