@@ -360,9 +360,22 @@ typedef struct pair_work {
 
 /* P as gm_cumulants_pair; PB (NULL: not computed) as
  * gm_cumulants_pair_products. */
+static void pair_eval_at(pair_work *pw, const gm_mixture *mix, size_t k, size_t i, double Ttr_k,
+                         double Ttr_i, double Trot_k, double Trot_i,
+                         double P[GM_CUM_N_PSI][GM_CUM_N_W], double PB[GM_CUM_N_PSI][3][3]);
+
 static void pair_eval(pair_work *pw, const gm_mixture *mix, size_t k, size_t i, const double *T_tr,
                       const double *T_rot, double P[GM_CUM_N_PSI][GM_CUM_N_W],
                       double PB[GM_CUM_N_PSI][3][3])
+{
+    pair_eval_at(pw, mix, k, i, T_tr[k], T_tr[i], T_rot[k], T_rot[i], P, PB);
+}
+
+/* The same with the two particles' temperatures given one by one: a
+ * species may meet itself at another temperature. */
+static void pair_eval_at(pair_work *pw, const gm_mixture *mix, size_t k, size_t i, double Ttr_k,
+                         double Ttr_i, double Trot_k, double Trot_i,
+                         double P[GM_CUM_N_PSI][GM_CUM_N_W], double PB[GM_CUM_N_PSI][3][3])
 {
     size_t n = mix->n, p = k * n + i;
     memset(P, 0, sizeof(double) * GM_CUM_N_PSI * GM_CUM_N_W);
@@ -371,10 +384,10 @@ static void pair_eval(pair_work *pw, const gm_mixture *mix, size_t k, size_t i, 
     if (mix->nu_coef[p] == 0.0)
         return;
     pair_consts pc;
-    pc.th_k = T_tr[k] / mix->mass[k];
-    pc.th_i = T_tr[i] / mix->mass[i];
-    pc.s_k = mix->rotates[k] ? T_rot[k] / (mix->inertia[k] * mix->mass[k]) : 0.0;
-    pc.s_i = mix->rotates[i] ? T_rot[i] / (mix->inertia[i] * mix->mass[i]) : 0.0;
+    pc.th_k = Ttr_k / mix->mass[k];
+    pc.th_i = Ttr_i / mix->mass[i];
+    pc.s_k = mix->rotates[k] ? Trot_k / (mix->inertia[k] * mix->mass[k]) : 0.0;
+    pc.s_i = mix->rotates[i] ? Trot_i / (mix->inertia[i] * mix->mass[i]) : 0.0;
     pc.a = mix->alpha[p] / mix->mass[k];
     pc.b = mix->eta[p] / mix->mass[k];
     pc.c = mix->rotates[k] ? mix->eta[p] / (mix->inertia[k] * mix->mass[k]) : 0.0;
@@ -511,11 +524,11 @@ void gm_cumulants_maxwell_ws_free(gm_cumulants_maxwell_ws *w)
 }
 
 void gm_cumulants_pair_maxwell(gm_cumulants_maxwell_ws *w, const gm_mixture *mix, size_t k,
-                               size_t i, const double *T_tr, const double *T_rot,
+                               size_t i, double Ttr_k, double Trot_k, double Ttr_i, double Trot_i,
                                double P[GM_CUM_N_PSI])
 {
     double PW[GM_CUM_N_PSI][GM_CUM_N_W];
-    pair_eval(w->pw, mix, k, i, T_tr, T_rot, PW, NULL);
+    pair_eval_at(w->pw, mix, k, i, Ttr_k, Ttr_i, Trot_k, Trot_i, PW, NULL);
     for (int psi = 0; psi < GM_CUM_N_PSI; psi++)
         P[psi] = PW[psi][GM_CUM_W_MAXWELL];
 }

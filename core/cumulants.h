@@ -67,14 +67,16 @@ void gm_cumulants_pair(const gm_mixture *mix, size_t k, size_t i, const double *
                        const double *T_rot, double P[GM_CUM_N_PSI][GM_CUM_N_W]);
 
 /* The Maxwellian column of gm_cumulants_pair alone (P[psi] = its
- * P[psi][GM_CUM_W_MAXWELL], the same arithmetic), through a workspace the
- * caller keeps: for solvers that need many such integrals
+ * P[psi][GM_CUM_W_MAXWELL], the same arithmetic), with particle 1 of
+ * species k at Ttr_k, Trot_k and particle 2 of species i at Ttr_i, Trot_i
+ * (so that a species can meet itself at another temperature), through a
+ * workspace the caller keeps: for solvers that need many such integrals
  * (superstat.h).  The workspace is not shared between threads. */
 typedef struct gm_cumulants_maxwell_ws gm_cumulants_maxwell_ws;
 gm_cumulants_maxwell_ws *gm_cumulants_maxwell_ws_alloc(void);
 void gm_cumulants_maxwell_ws_free(gm_cumulants_maxwell_ws *w);
 void gm_cumulants_pair_maxwell(gm_cumulants_maxwell_ws *w, const gm_mixture *mix, size_t k,
-                               size_t i, const double *T_tr, const double *T_rot,
+                               size_t i, double Ttr_k, double Trot_k, double Ttr_i, double Trot_i,
                                double P[GM_CUM_N_PSI]);
 
 /* The products of cumulants in the same production: PB[psi][q][r] is the

@@ -2,8 +2,8 @@
  * their polynomial form, the balances over the components, their solve. */
 #include "superstat.h"
 
-#include <gsl/gsl_eigen.h>
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_integration.h>
 #include <gsl/gsl_linalg.h>
 #include <math.h>
 #include <stdlib.h>
@@ -14,7 +14,7 @@
 
 #define K GM_SUPERSTAT_NODES
 #define NPAR 5      /* m1, log s1, m2, log s2, atanh r of a rotating species */
-#define NTERM 30    /* polynomial terms of a pair integral, at most */
+#define NTERM 14    /* polynomial terms of a pair integral, at most (degree 2: 3 + 6 + 5) */
 #define NFIT 80     /* exact evaluations a fit uses */
 #define NCHECK 20   /* and the further ones it is checked on */
 #define START_S 0.3 /* the log-normal's spread and correlation at the start */
@@ -40,7 +40,8 @@ typedef struct ss_system {
     size_t nc[GM_SUPERSTAT_MAX_SPECIES];
     double cw[GM_SUPERSTAT_MAX_SPECIES][K * K], ct[GM_SUPERSTAT_MAX_SPECIES][K * K],
         cr[GM_SUPERSTAT_MAX_SPECIES][K * K];
-    double energy0; /* <x> of species 0, which fixes the scale */
+    double energy0;   /* <x> of species 0, which fixes the scale */
+    double fit_check; /* the fits' largest relative miss on their check points */
     double deadline;
     int evaluations;
 } ss_system;
@@ -53,30 +54,21 @@ static int psi_needs_rotation(int psi)
     return psi == GM_CUM_Y || psi == GM_CUM_YY || psi == GM_CUM_XY;
 }
 
-/* Golub-Welsch for the probabilists' Hermite weight: sum w = 1. */
+/* The standard normal's Gauss-Hermite rule (sum w = 1), as cumulants.c
+ * builds its own: GSL's rule for the weight exp(-x^2/2). */
 static int hermite_rule(double *z, double *w)
 {
-    gsl_matrix *A = gsl_matrix_calloc(K, K), *V = gsl_matrix_alloc(K, K);
-    gsl_vector *ev = gsl_vector_alloc(K);
-    gsl_eigen_symmv_workspace *ws = gsl_eigen_symmv_alloc(K);
-    int status = GM_ENOMEM;
-    if (A != NULL && V != NULL && ev != NULL && ws != NULL) {
-        for (size_t i = 0; i + 1 < K; i++) {
-            gsl_matrix_set(A, i, i + 1, sqrt((double)(i + 1)));
-            gsl_matrix_set(A, i + 1, i, sqrt((double)(i + 1)));
-        }
-        gsl_eigen_symmv(A, ev, V, ws);
-        for (size_t i = 0; i < K; i++) {
-            z[i] = gsl_vector_get(ev, i);
-            w[i] = gsl_matrix_get(V, 0, i) * gsl_matrix_get(V, 0, i);
-        }
-        status = GM_OK;
+    gsl_integration_fixed_workspace *r =
+        gsl_integration_fixed_alloc(gsl_integration_fixed_hermite, K, 0.0, 0.5, 0.0, 0.0);
+    if (r == NULL)
+        return GM_ENOMEM;
+    const double *x = gsl_integration_fixed_nodes(r), *wt = gsl_integration_fixed_weights(r);
+    for (size_t i = 0; i < K; i++) {
+        z[i] = x[i];
+        w[i] = wt[i] / sqrt(2.0 * M_PI);
     }
-    gsl_matrix_free(A);
-    gsl_matrix_free(V);
-    gsl_vector_free(ev);
-    gsl_eigen_symmv_free(ws);
-    return status;
+    gsl_integration_fixed_free(r);
+    return GM_OK;
 }
 
 /* The terms of psi for the pair (k, i); fills row (may be NULL) at the
@@ -102,16 +94,22 @@ static int pair_terms(const gm_mixture *mix, size_t k, size_t i, int psi, double
     return n;
 }
 
-static double fit_eval(const pair_fit *f, int psi, double S, double rho, double sk, double si)
+/* Every psi's integral of the fitted pair at (S, rho, sk, si); out[psi]
+ * is 0 for a psi the pair has no terms of. */
+static void fit_eval(const pair_fit *f, double S, double rho, double sk, double si,
+                     double out[GM_CUM_N_PSI])
 {
     double pS[3] = {1, S, S * S}, pk[3] = {1, sk, sk * sk}, pi[3] = {1, si, si * si};
     double pr[5] = {1, rho, rho * rho, rho * rho * rho, rho * rho * rho * rho};
-    double v = 0;
-    for (int j = 0; j < f->n[psi]; j++) {
-        const unsigned char *e = f->ex[psi][j];
-        v += f->co[psi][j] * pS[e[0]] * pk[e[1]] * pi[e[2]] * pr[e[3]];
+    double root = sqrt(S);
+    for (int psi = 0; psi < GM_CUM_N_PSI; psi++) {
+        double v = 0;
+        for (int j = 0; j < f->n[psi]; j++) {
+            const unsigned char *e = f->ex[psi][j];
+            v += f->co[psi][j] * pS[e[0]] * pk[e[1]] * pi[e[2]] * pr[e[3]];
+        }
+        out[psi] = root * v;
     }
-    return sqrt(S) * v;
 }
 
 /* A deterministic uniform in (0, 1): the fit's points need no quality. */
@@ -126,122 +124,113 @@ static double spin_var(const gm_mixture *mix, size_t k, double T_rot)
     return mix->rotates[k] ? T_rot / (mix->inertia[k] * mix->mass[k]) : 0.0;
 }
 
-/* Fits every species pair's integrals.  The pair integrals take both
- * particles' temperatures from arrays indexed by species, so a copy of the
- * mixture with every species twice lets a species meet itself at another
- * temperature. */
+enum { NSAMPLE = NFIT + NCHECK };
+
+/* The exact integrals of the pair (k, i) at NSAMPLE points within a factor
+ * e^2 either side of the start: pt[s] = (S, rho, sk, si), u[s][psi] the
+ * integral of the unscaled moment. */
+static void sample_pair(const gm_mixture *mix, size_t k, size_t i, const double *T_tr,
+                        const double *T_rot, gm_cumulants_maxwell_ws *ws, double pt[][4],
+                        double u[][GM_CUM_N_PSI])
+{
+    unsigned long long state = 0x9E3779B97F4A7C15ULL ^ (k * 131 + i);
+    for (int s = 0; s < NSAMPLE; s++) {
+        double t1 = T_tr[k] * exp(4.0 * (lcg(&state) - 0.5));
+        double r1 = T_rot[k] * exp(4.0 * (lcg(&state) - 0.5));
+        double t2 = T_tr[i] * exp(4.0 * (lcg(&state) - 0.5));
+        double r2 = T_rot[i] * exp(4.0 * (lcg(&state) - 0.5));
+        double P[GM_CUM_N_PSI];
+        gm_cumulants_pair_maxwell(ws, mix, k, i, t1, r1, t2, r2, P);
+        double S = t1 / mix->mass[k] + t2 / mix->mass[i];
+        pt[s][0] = S;
+        pt[s][1] = t1 / mix->mass[k] / S;
+        pt[s][2] = spin_var(mix, k, r1);
+        pt[s][3] = spin_var(mix, i, r2);
+        /* P is per scaled moment: x in units of T_tr,k, y of T_rot,k */
+        double scale[GM_CUM_N_PSI] = {t1, r1, t1 * t1, r1 * r1, t1 * r1};
+        for (int psi = 0; psi < GM_CUM_N_PSI; psi++)
+            u[s][psi] = scale[psi] * P[psi];
+    }
+}
+
+/* The least-squares coefficients of psi's terms over the first NFIT
+ * samples (rows scaled to their largest term; singular values below 1e-14
+ * of the largest dropped), into f. */
+static void fit_psi(const gm_mixture *mix, size_t k, size_t i, int psi, const double pt[][4],
+                    const double u[][GM_CUM_N_PSI], pair_fit *f, gsl_matrix *A, gsl_matrix *V,
+                    gsl_vector *b, gsl_vector *sv, gsl_vector *work, gsl_vector *c)
+{
+    int nt = pair_terms(mix, k, i, psi, 1, 0.5, 1, 1, NULL, f->ex[psi]);
+    f->n[psi] = nt;
+    gsl_matrix_view Av = gsl_matrix_submatrix(A, 0, 0, NFIT, (size_t)nt);
+    gsl_matrix_view Vv = gsl_matrix_submatrix(V, 0, 0, (size_t)nt, (size_t)nt);
+    gsl_vector_view svv = gsl_vector_subvector(sv, 0, (size_t)nt);
+    gsl_vector_view wv = gsl_vector_subvector(work, 0, (size_t)nt);
+    gsl_vector_view cv = gsl_vector_subvector(c, 0, (size_t)nt);
+    for (int s = 0; s < NFIT; s++) {
+        double row[NTERM], big = 0.0;
+        pair_terms(mix, k, i, psi, pt[s][0], pt[s][1], pt[s][2], pt[s][3], row, NULL);
+        for (int j = 0; j < nt; j++)
+            big = fmax(big, fabs(row[j]));
+        big = big > 0.0 ? big : 1.0;
+        for (int j = 0; j < nt; j++)
+            gsl_matrix_set(&Av.matrix, (size_t)s, (size_t)j, row[j] / big);
+        gsl_vector_set(b, (size_t)s, u[s][psi] / big);
+    }
+    gsl_linalg_SV_decomp(&Av.matrix, &Vv.matrix, &svv.vector, &wv.vector);
+    double smax = gsl_vector_get(&svv.vector, 0);
+    for (int j = 0; j < nt; j++)
+        if (gsl_vector_get(&svv.vector, (size_t)j) < 1e-14 * smax)
+            gsl_vector_set(&svv.vector, (size_t)j, 0.0);
+    gsl_linalg_SV_solve(&Av.matrix, &Vv.matrix, &svv.vector, b, &cv.vector);
+    for (int j = 0; j < nt; j++)
+        f->co[psi][j] = gsl_vector_get(&cv.vector, (size_t)j);
+}
+
+/* Fits every species pair's integrals and checks each fit on the NCHECK
+ * samples it did not use. */
 static int fit_pairs(ss_system *sys, const double *T_tr, const double *T_rot, gm_error *err)
 {
     const gm_mixture *mix = sys->mix;
-    size_t n = sys->n, n2 = 2 * n;
-    gm_mixture *twice = gm_mixture_alloc(n2);
-    double *g2 = malloc(n2 * n2 * sizeof *g2), *T1 = malloc(2 * n2 * sizeof *T1);
+    size_t n = sys->n;
     gm_cumulants_maxwell_ws *ws = gm_cumulants_maxwell_ws_alloc();
     gsl_matrix *A = gsl_matrix_alloc(NFIT, NTERM), *V = gsl_matrix_alloc(NTERM, NTERM);
     gsl_vector *b = gsl_vector_alloc(NFIT), *sv = gsl_vector_alloc(NTERM),
                *work = gsl_vector_alloc(NTERM), *c = gsl_vector_alloc(NTERM);
     int status = GM_OK;
-    gm_error why;
-    if (twice == NULL || g2 == NULL || T1 == NULL || ws == NULL || A == NULL || V == NULL ||
-        b == NULL || sv == NULL || work == NULL || c == NULL) {
+    if (ws == NULL || A == NULL || V == NULL || b == NULL || sv == NULL || work == NULL ||
+        c == NULL)
         status = gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the mixture of Maxwellians");
-        goto done;
-    }
-    for (size_t a = 0; a < n2 && status == GM_OK; a++)
-        status = gm_mixture_set_species(twice, a, mix->mass[a % n], mix->diameter[a % n],
-                                        mix->density[a % n], mix->inertia[a % n], &why);
-    for (size_t a = 0; a < n2 && status == GM_OK; a++)
-        for (size_t d = a; d < n2 && status == GM_OK; d++)
-            status = gm_mixture_set_pair_restitution(twice, a, d, mix->eps[(a % n) * n + d % n],
-                                                     mix->beta[(a % n) * n + d % n], &why);
-    for (size_t a = 0; a < n2; a++)
-        for (size_t d = 0; d < n2; d++)
-            g2[a * n2 + d] = mix->g2[(a % n) * n + d % n];
-    if (status == GM_OK)
-        status = gm_mixture_prepare_with_g2(twice, g2, &why);
-    if (status != GM_OK) {
-        status = gm_fail(err, status == GM_ENOMEM ? GM_ENOMEM : GM_ENOCONV, -1, "",
-                         "the mixture of Maxwellians could not copy the mixture: %s", why.message);
-        goto done;
-    }
-    double *Tt = T1, *Tr = T1 + n2;
-    enum { NS = NFIT + NCHECK };
-    double pt[NS][4], u[NS][GM_CUM_N_PSI];
+    double pt[NSAMPLE][4], u[NSAMPLE][GM_CUM_N_PSI];
     for (size_t k = 0; k < n && status == GM_OK; k++)
         for (size_t i = 0; i < n && status == GM_OK; i++) {
             pair_fit *f = &sys->fit[k * n + i];
-            unsigned long long state = 0x9E3779B97F4A7C15ULL ^ (k * 131 + i);
-            for (int s = 0; s < NS; s++) {
-                for (size_t a = 0; a < n2; a++)
-                    Tt[a] = T_tr[a % n], Tr[a] = T_rot[a % n];
-                /* within a factor e^2 either side of the start */
-                Tt[k] = T_tr[k] * exp(4.0 * (lcg(&state) - 0.5));
-                Tr[k] = T_rot[k] * exp(4.0 * (lcg(&state) - 0.5));
-                Tt[n + i] = T_tr[i] * exp(4.0 * (lcg(&state) - 0.5));
-                Tr[n + i] = T_rot[i] * exp(4.0 * (lcg(&state) - 0.5));
-                double P[GM_CUM_N_PSI];
-                gm_cumulants_pair_maxwell(ws, twice, k, n + i, Tt, Tr, P);
-                double S = Tt[k] / mix->mass[k] + Tt[n + i] / mix->mass[i];
-                pt[s][0] = S;
-                pt[s][1] = Tt[k] / mix->mass[k] / S;
-                pt[s][2] = spin_var(mix, k, Tr[k]);
-                pt[s][3] = spin_var(mix, i, Tr[n + i]);
-                /* P is per scaled moment: x in units of T_tr,k, y of T_rot,k */
-                double scale[GM_CUM_N_PSI] = {Tt[k], Tr[k], Tt[k] * Tt[k], Tr[k] * Tr[k],
-                                              Tt[k] * Tr[k]};
-                for (int psi = 0; psi < GM_CUM_N_PSI; psi++)
-                    u[s][psi] = scale[psi] * P[psi];
-            }
-            double check = 0.0;
+            sample_pair(mix, k, i, T_tr, T_rot, ws, pt, u);
             for (int psi = 0; psi < GM_CUM_N_PSI; psi++) {
                 f->n[psi] = 0;
-                if (psi_needs_rotation(psi) && !mix->rotates[k])
-                    continue;
-                int nt = pair_terms(mix, k, i, psi, 1, 0.5, 1, 1, NULL, f->ex[psi]);
-                f->n[psi] = nt;
-                gsl_matrix_view Av = gsl_matrix_submatrix(A, 0, 0, NFIT, (size_t)nt);
-                gsl_matrix_view Vv = gsl_matrix_submatrix(V, 0, 0, (size_t)nt, (size_t)nt);
-                gsl_vector_view svv = gsl_vector_subvector(sv, 0, (size_t)nt);
-                gsl_vector_view wv = gsl_vector_subvector(work, 0, (size_t)nt);
-                gsl_vector_view cv = gsl_vector_subvector(c, 0, (size_t)nt);
-                for (int s = 0; s < NFIT; s++) {
-                    double row[NTERM], big = 0.0;
-                    pair_terms(mix, k, i, psi, pt[s][0], pt[s][1], pt[s][2], pt[s][3], row, NULL);
-                    /* rows scaled to their largest term, for the SVD */
-                    for (int j = 0; j < nt; j++)
-                        big = fmax(big, fabs(row[j]));
-                    big = big > 0.0 ? big : 1.0;
-                    for (int j = 0; j < nt; j++)
-                        gsl_matrix_set(&Av.matrix, (size_t)s, (size_t)j, row[j] / big);
-                    gsl_vector_set(b, (size_t)s, u[s][psi] / big);
-                }
-                gsl_linalg_SV_decomp(&Av.matrix, &Vv.matrix, &svv.vector, &wv.vector);
-                double smax = gsl_vector_get(&svv.vector, 0);
-                for (int j = 0; j < nt; j++)
-                    if (gsl_vector_get(&svv.vector, (size_t)j) < 1e-14 * smax)
-                        gsl_vector_set(&svv.vector, (size_t)j, 0.0);
-                gsl_linalg_SV_solve(&Av.matrix, &Vv.matrix, &svv.vector, b, &cv.vector);
-                for (int j = 0; j < nt; j++)
-                    f->co[psi][j] = gsl_vector_get(&cv.vector, (size_t)j);
-                /* the check: points the fit did not use */
-                for (int s = NFIT; s < NS; s++) {
-                    double v = fit_eval(f, psi, pt[s][0], pt[s][1], pt[s][2], pt[s][3]);
+                if (!psi_needs_rotation(psi) || mix->rotates[k])
+                    fit_psi(mix, k, i, psi, pt, u, f, A, V, b, sv, work, c);
+            }
+            double check = 0.0;
+            for (int s = NFIT; s < NSAMPLE; s++) {
+                double v[GM_CUM_N_PSI];
+                fit_eval(f, pt[s][0], pt[s][1], pt[s][2], pt[s][3], v);
+                for (int psi = 0; psi < GM_CUM_N_PSI; psi++) {
+                    if (f->n[psi] == 0)
+                        continue;
                     if (u[s][psi] != 0.0)
-                        check = fmax(check, fabs(v - u[s][psi]) / fabs(u[s][psi]));
-                    else if (v != 0.0)
+                        check = fmax(check, fabs(v[psi] - u[s][psi]) / fabs(u[s][psi]));
+                    else if (v[psi] != 0.0)
                         check = INFINITY;
                 }
             }
+            sys->fit_check = fmax(sys->fit_check, check);
             if (!(check <= GM_SUPERSTAT_FIT_CHECK))
                 status = gm_fail(err, GM_ENOCONV, (int)k, "",
                                  "the pair integrals of species %zu and %zu do not take their "
                                  "polynomial form (relative miss %.2g)",
                                  k + 1, i + 1, check);
         }
-done:
-    gm_mixture_free(twice);
-    free(g2);
-    free(T1);
     gm_cumulants_maxwell_ws_free(ws);
     gsl_matrix_free(A);
     gsl_matrix_free(V);
@@ -314,11 +303,10 @@ static int balances(ss_system *sys, const double *x, double *F)
                 double sk = spin_var(mix, k, sys->cr[k][c]);
                 for (size_t d = 0; d < sys->nc[i]; d++) {
                     double ww = sys->cw[k][c] * sys->cw[i][d];
-                    double S = t1 + sys->ct[i][d] / mix->mass[i], rho = t1 / S;
-                    double si = spin_var(mix, i, sys->cr[i][d]);
+                    double S = t1 + sys->ct[i][d] / mix->mass[i], v[GM_CUM_N_PSI];
+                    fit_eval(f, S, t1 / S, sk, spin_var(mix, i, sys->cr[i][d]), v);
                     for (int psi = 0; psi < GM_CUM_N_PSI; psi++)
-                        if (f->n[psi] > 0)
-                            G[psi] += ww * fit_eval(f, psi, S, rho, sk, si);
+                        G[psi] += ww * v[psi];
                 }
             }
         }
@@ -562,6 +550,7 @@ int gm_superstat_hcs(const gm_mixture *mix, double deadline, double zeta_start, 
     res->residual = resid;
     res->largest_r = largest_r;
     res->evaluations = sys->evaluations;
+    res->fit_check = sys->fit_check;
 done:
     gsl_set_error_handler(old_handler);
     free(x);

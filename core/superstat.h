@@ -39,7 +39,8 @@
  * The Maxwellian pair integrals are gm_cumulants_pair_maxwell's; over a
  * species pair they are exactly sqrt(S) times a polynomial in S, rho and the
  * two spin variances (S = T1/m1 + T2/m2, rho = T1/(m1 S)), whose
- * coefficients are fitted to 80 exact evaluations and checked on 20 more. */
+ * coefficients are fitted to 80 exact evaluations and checked on 20 more
+ * (largest miss 1.6e-10 on Fig. 1; above GM_SUPERSTAT_FIT_CHECK it gives up). */
 #ifndef GM_SUPERSTAT_H
 #define GM_SUPERSTAT_H
 
@@ -66,6 +67,7 @@ typedef struct gm_superstat_result {
     double residual;     /* the balances' largest relative miss (2-norm) */
     double largest_r;    /* max |r| over the rotating species */
     int evaluations;     /* of the balances */
+    double fit_check;    /* the pair integrals' polynomial form: largest relative miss */
     /* per species: m1, s1, m2, s2, r (the log-normal: means and spreads of
      * ln theta_v, ln theta_w, their correlation; m2, s2, r 0 without
      * rotation), in the scale of the returned temperatures */

@@ -48,6 +48,32 @@ def ratio(a, ea, b, eb):
     return r, e
 
 
+def temperature_deviation(rec, k, tau0, want_ratio, want_rot_tr):
+    """The worst (dev, stat error) of species k's temperatures at the run's
+    last time, simulation / model - 1: its cooling against Haff's law with
+    the model's tau0 (None: no cooling), its T_tr ratio to species 0
+    (want_ratio, k > 0) and its T_rot / T_tr (want_rot_tr; None: no spin)."""
+    times = rec["times"]
+    last = len(times) - 1
+    haff = (1 + times[last] / tau0) ** -2 if tau0 is not None else 1.0
+    sim = rec["species"]
+    s, ref_sim = sim[k], sim[0]
+    parts = []  # (dev, err)
+    # the cooling of the species itself
+    c, ec = ratio(s["T_tr_series"][last], s["T_tr_series_err"][last],
+                  s["T_tr_series"][0], s["T_tr_series_err"][0])
+    parts.append((c / haff - 1, ec / haff if ec is not None else None))
+    if k > 0:
+        r, er = ratio(s["T_tr_series"][last], s["T_tr_series_err"][last],
+                      ref_sim["T_tr_series"][last], ref_sim["T_tr_series_err"][last])
+        parts.append((r / want_ratio - 1, er / want_ratio if er is not None else None))
+    if s["T_rot_series"] is not None and want_rot_tr is not None:
+        r, er = ratio(s["T_rot_series"][last], s["T_rot_series_err"][last],
+                      s["T_tr_series"][last], s["T_tr_series_err"][last])
+        parts.append((r / want_rot_tr - 1, er / want_rot_tr if er is not None else None))
+    return max(parts, key=lambda p: abs(p[0]))
+
+
 def deviations(bin_dir, rec, model):
     """Per species: groups, and (|dev|, stat error) per quantity (None when
     not measured)."""
@@ -57,29 +83,13 @@ def deviations(bin_dir, rec, model):
     th = granmix(bin_dir, "msd", req)
     times = rec["times"]
     last = len(times) - 1
-    tau0 = th["tau0"]
-    haff = (1 + times[last] / tau0) ** -2 if tau0 is not None else 1.0
     sim = rec["species"]
     out = []
-    ref_sim = sim[0]
     for k, s in enumerate(sim):
         thk = th["species"][k]
-        parts = []  # (dev, err)
-        # the cooling of the species itself
-        c, ec = ratio(s["T_tr_series"][last], s["T_tr_series_err"][last],
-                      s["T_tr_series"][0], s["T_tr_series_err"][0])
-        parts.append((c / haff - 1, ec / haff if ec is not None else None))
-        if k > 0:
-            r, er = ratio(s["T_tr_series"][last], s["T_tr_series_err"][last],
-                          ref_sim["T_tr_series"][last], ref_sim["T_tr_series_err"][last])
-            want = thk["T_tr"] / th["species"][0]["T_tr"]
-            parts.append((r / want - 1, er / want if er is not None else None))
-        if s["T_rot_series"] is not None and thk["T_rot"] is not None:
-            r, er = ratio(s["T_rot_series"][last], s["T_rot_series_err"][last],
-                          s["T_tr_series"][last], s["T_tr_series_err"][last])
-            want = thk["T_rot"] / thk["T_tr"]
-            parts.append((r / want - 1, er / want if er is not None else None))
-        worst = max(parts, key=lambda p: abs(p[0]))
+        rot_tr = thk["T_rot"] / thk["T_tr"] if thk["T_rot"] is not None else None
+        worst = temperature_deviation(rec, k, th["tau0"], thk["T_tr"] / th["species"][0]["T_tr"],
+                                      rot_tr)
         temps = (abs(worst[0]), worst[1], worst[0])
         D = None
         if s["D"] is not None:

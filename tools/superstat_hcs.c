@@ -69,9 +69,10 @@ int main(int argc, char **argv)
         gm_mixture_free(mix);
         return 0;
     }
-    printf("{\"accepted\":true,\"residual\":%.3g,\"evaluations\":%d,\"zeta_paper\":%.17g,"
+    printf("{\"accepted\":true,\"residual\":%.3g,\"fit_check\":%.3g,\"evaluations\":%d,\"zeta_"
+           "paper\":%.17g,"
            "\"zeta\":%.17g,\"species\":[",
-           sr.residual, sr.evaluations, hr.cooling_rate, sr.cooling_rate);
+           sr.residual, sr.fit_check, sr.evaluations, hr.cooling_rate, sr.cooling_rate);
     for (size_t k = 0; k < n; k++) {
         int rot = mix->rotates[k];
         printf("%s{\"ratio\":%.17g,\"paper_ratio\":%.17g,\"rot_tr\":%.17g,\"paper_rot_tr\":%.17g,"

@@ -4,10 +4,10 @@
     superstat_map.py TOOL data/calibration/map.jsonl data/calibration/map_deviations.json
 
 Runs TOOL (tools/superstat_hcs.c) on every map mixture and recomputes each
-species' temperature deviation from the simulation the way
-tools/calibration_build.py does (the worst of: the species' cooling against
-Haff's law with tau0 = 2/zeta, its T_tr ratio to species 0, its
-T_rot/T_tr, all at the run's last time), with the closure's temperatures
+species' temperature deviation from the simulation with
+tools/calibration_build.py's temperature_deviation (the worst of: the
+species' cooling against Haff's law with tau0 = 2/zeta, its T_tr ratio to
+species 0, its T_rot/T_tr, all at the run's last time), with the closure's temperatures
 where it has an accepted root and the served extended model's deviation
 (map_deviations.json) where it has none.  Prints the mean and median over
 the map beside the paper's and the served extended model's.  None of the
@@ -17,6 +17,8 @@ import statistics
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
+
+import calibration_build  # the map's own deviation metric (same directory)
 
 
 def run(tool, rec):
@@ -30,18 +32,10 @@ def run(tool, rec):
 
 
 def deviation(rec, ss, k):
-    times = rec["times"]
-    last = len(times) - 1
-    sim = rec["species"]
-    s = sim[k]
-    haff = (1 + times[last] / (2.0 / ss["zeta"])) ** -2
-    parts = [s["T_tr_series"][last] / s["T_tr_series"][0] / haff - 1]
     sp = ss["species"][k]
-    if k > 0:
-        parts.append(s["T_tr_series"][last] / sim[0]["T_tr_series"][last] / sp["ratio"] - 1)
-    if s["T_rot_series"] is not None and sp["rot_tr"] > 0:
-        parts.append(s["T_rot_series"][last] / s["T_tr_series"][last] / sp["rot_tr"] - 1)
-    return max(abs(p) for p in parts)
+    rot_tr = sp["rot_tr"] if sp["rot_tr"] > 0 else None
+    return abs(calibration_build.temperature_deviation(rec, k, 2.0 / ss["zeta"], sp["ratio"],
+                                                       rot_tr)[0])
 
 
 def main():

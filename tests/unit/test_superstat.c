@@ -1,8 +1,8 @@
 /* The HCS as a mixture of Maxwellians (core/superstat.h).  The solver
  * assembles its balances from a polynomial form of the pair integrals; here
  * the state it returns is checked two ways: against the exact pair
- * integrals themselves (gm_cumulants_pair, one pseudo-species per component
- * of an independently built Gauss-Hermite rule), and against a Monte-Carlo
+ * integrals themselves (gm_cumulants_pair's Maxwellian column at every pair
+ * of components, no polynomial form), and against a Monte-Carlo
  * average of the collision rule (gm_dsmc_collide) over particles drawn from
  * the continuous log-normal; its cumulants against the log-normal's closed
  * forms; then what it refuses, and why. */
@@ -39,8 +39,9 @@ static void paper_hcs(const gm_mixture *mix, double *T_tr, double *T_rot, double
     *zeta = res.cooling_rate;
 }
 
-/* Standard normal nodes and weights from GSL's Hermite rule (weight
- * exp(-t^2): z = sqrt 2 t, w / sqrt pi), not the solver's own. */
+/* Standard normal nodes and weights from GSL's Hermite rule for the
+ * weight exp(-t^2) (z = sqrt 2 t, w / sqrt pi); the solver builds the same
+ * nodes from the weight exp(-x^2/2). */
 static void normal_rule(double *z, double *w)
 {
     gsl_integration_fixed_workspace *fw =
@@ -60,13 +61,10 @@ static double worst_balance(const gm_mixture *mix, const gm_superstat_result *re
     size_t n = mix->n, per = NODES * NODES, M = n * per;
     double z[NODES], w[NODES];
     normal_rule(z, w);
-    gm_mixture *comp = gm_mixture_alloc(M);
-    double *g2 = malloc(M * M * sizeof *g2), *cw = malloc(3 * M * sizeof *cw);
+    double *cw = malloc(3 * M * sizeof *cw);
     double *ct = cw + M, *cr = cw + 2 * M;
     for (size_t a = 0; a < M; a++) {
         size_t k = a / per, ia = (a % per) / NODES, ib = a % NODES;
-        gm_mixture_set_species(comp, a, mix->mass[k], mix->diameter[k], mix->density[k],
-                               mix->inertia[k], NULL);
         const double *p = res->param[k];
         int rot = mix->rotates[k];
         /* without rotation the spin direction of the rule is not used:
@@ -74,16 +72,9 @@ static double worst_balance(const gm_mixture *mix, const gm_superstat_result *re
         cw[a] = rot ? w[ia] * w[ib] : (ib == 0 ? w[ia] : 0.0);
         ct[a] = exp(p[0] + p[1] * z[ia]);
         cr[a] = rot ? exp(p[2] + p[3] * (p[4] * z[ia] + sqrt(1 - p[4] * p[4]) * z[ib])) : 1.0;
-        for (size_t b = 0; b < M; b++)
-            g2[a * M + b] = mix->g2[k * n + b / per];
     }
-    for (size_t a = 0; a < M; a++)
-        for (size_t b = a; b < M; b++)
-            gm_mixture_set_pair_restitution(comp, a, b, mix->eps[(a / per) * n + b / per],
-                                            mix->beta[(a / per) * n + b / per], NULL);
-    assert_int_equal(gm_mixture_prepare_with_g2(comp, g2, NULL), GM_OK);
     /* the Maxwellian column of gm_cumulants_pair, bit for bit
-     * (test_maxwell_column), without its per-call set-up */
+     * (test_maxwell_column), at each pair of components' temperatures */
     gm_cumulants_maxwell_ws *ws = gm_cumulants_maxwell_ws_alloc();
     double worst = 0;
     const int decay[GM_CUM_N_PSI] = {1, 1, 2, 2, 2};
@@ -100,7 +91,7 @@ static double worst_balance(const gm_mixture *mix, const gm_superstat_result *re
                 if (cw[b] == 0.0)
                     continue;
                 double P[GM_CUM_N_PSI];
-                gm_cumulants_pair_maxwell(ws, comp, a, b, ct, cr, P);
+                gm_cumulants_pair_maxwell(ws, mix, k, b / per, ct[a], cr[a], ct[b], cr[b], P);
                 for (int psi = 0; psi < GM_CUM_N_PSI; psi++)
                     G[psi] += cw[a] * cw[b] * scale[psi] * P[psi];
             }
@@ -113,8 +104,6 @@ static double worst_balance(const gm_mixture *mix, const gm_superstat_result *re
         }
     }
     gm_cumulants_maxwell_ws_free(ws);
-    gm_mixture_free(comp);
-    free(g2);
     free(cw);
     return worst;
 }
@@ -245,7 +234,7 @@ static void test_maxwell_column(void **state)
         for (size_t i = 0; i < 3; i++) {
             double P[GM_CUM_N_PSI][GM_CUM_N_W], Q[GM_CUM_N_PSI];
             gm_cumulants_pair(mix, k, i, T_tr, T_rot, P);
-            gm_cumulants_pair_maxwell(ws, mix, k, i, T_tr, T_rot, Q);
+            gm_cumulants_pair_maxwell(ws, mix, k, i, T_tr[k], T_rot[k], T_tr[i], T_rot[i], Q);
             for (int psi = 0; psi < GM_CUM_N_PSI; psi++)
                 assert_true(Q[psi] == P[psi][GM_CUM_W_MAXWELL]);
         }
