@@ -1811,14 +1811,23 @@ static void run_fail(gm_run *run, const gm_error *err)
     atomic_store(&run->stop, 1);
 }
 
-/* The hosts' summed translational temperature, sum over host particles of
- * m v^2 / 3. */
-static double host_temperature_sum(const gm_dsmc_replica *rep)
+/* The temperature the warm-up scales back: the first species' summed
+ * translational temperature (sum of m v^2 / 3 over its particles) when it is
+ * a host, because the first species' T_tr is what sets the scale of an HCS
+ * request; the hosts' sum when the first species is a tracer (a few test
+ * particles are too noisy a thermometer). */
+static int scale_is_first(const gm_dsmc_replica *rep)
+{
+    return !rep->tracer[0] && rep->count[0] > 0;
+}
+
+static double scale_temperature_sum(const gm_dsmc_replica *rep)
 {
     const gm_mixture *mix = rep->mix;
+    int first = scale_is_first(rep);
     double have = 0;
     for (size_t k = 0; k < rep->n; k++) {
-        if (rep->tracer[k])
+        if (rep->tracer[k] || (first && k > 0))
             continue;
         for (size_t a = rep->base[k]; a < rep->base[k] + rep->count[k]; a++)
             for (int c = 0; c < 3; c++)
@@ -1873,7 +1882,7 @@ static void rescale_restart(gm_dsmc_replica *rep, double f)
 
 /* The warm-up of gm_dsmc_params.warmup: collisions without observation,
  * then one common scaling of every velocity and spin back to the requested
- * host temperature, and the clocks restarted (outside the hot loop).  A
+ * temperature scale, and the clocks restarted (outside the hot loop).  A
  * gas that cools for long falls below the round-off of its (zero)
  * momentum and then out of the double range: it is brought back to the
  * requested scale whenever it has cooled 1e4-fold. */
@@ -1881,10 +1890,12 @@ static int warm_up(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *err)
 {
     const gm_dsmc_params *p = run->p;
     double hosts = 0, want = 0;
+    int first = scale_is_first(rep);
     for (size_t k = 0; k < rep->n; k++)
         if (!rep->tracer[k]) {
             hosts += (double)rep->count[k];
-            want += (double)rep->count[k] * p->T_tr0[k];
+            if (!first || k == 0)
+                want += (double)rep->count[k] * p->T_tr0[k];
         }
     double target = 0.5 * p->warmup * hosts;
     while ((double)gm_dsmc_replica_collisions(rep) < target) {
@@ -1897,14 +1908,16 @@ static int warm_up(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *err)
                            "the simulation passed its compute deadline during the warm-up of "
                            "replica %zu; ask for a shorter warm-up or fewer particles",
                            r);
-        double have = host_temperature_sum(rep);
+        double have = scale_temperature_sum(rep);
         if (have < 1e-4 * want && have > 0)
             rescale_restart(rep, sqrt(want / have));
     }
-    double have = host_temperature_sum(rep);
+    double have = scale_temperature_sum(rep);
     if (!(have > 0 && isfinite(have)))
-        return gm_fail(err, GM_ENUMERIC, -1, "",
-                       "replica %zu: the hosts' kinetic energy after the warm-up is %.3g", r, have);
+        return gm_fail(
+            err, GM_ENUMERIC, -1, "",
+            "replica %zu: the kinetic energy that sets the scale is %.3g after the warm-up", r,
+            have);
     rescale_restart(rep, sqrt(want / have));
     return GM_OK;
 }

@@ -206,9 +206,10 @@ typedef struct gm_dsmc_params {
     /* A warm-up before the clocks start (0: none): the replica runs
      * unobserved until its accepted collisions (those with tracers
      * included) reach warmup x N_hosts / 2.  After them every velocity and spin is scaled by one
-     * common factor so that the hosts' mean translational temperature,
-     * sum_k N_k T_tr,k / sum_k N_k over the host species, is the one of
-     * T_tr0; then time, displacements and v(0) start there.  The HCS of
+     * common factor so that the first species' translational
+     * temperature is T_tr0[0] (the scale of an HCS request; when the first
+     * species is a tracer, the hosts' mean sum_k N_k T_tr,k / sum_k N_k is
+     * the one of T_tr0); then time, displacements and v(0) start there.  The HCS of
      * hard spheres is invariant under that scaling, so the observation
      * starts in the simulation's own cooling state at the requested
      * temperature scale. */

@@ -6,8 +6,10 @@
 
 Draws N mixtures from a seeded generator (S fixes every draw: the same file
 on every run, up to the simulation's own seed, which is the point index),
-runs `granmix simulate` on each (the theory's HCS start, then the
-simulation's own dynamics), and writes one JSON line per point: the request,
+runs `granmix simulate` on each (the theory's HCS start; with --warmup N,
+N collisions per host particle unobserved first, so that every observation
+is made in the simulation's own cooling state, which is what an HCS answer
+describes), and writes one JSON line per point: the request,
 a few observation times, and per species the simulated temperatures, MSD and
 Green-Kubo D with their standard errors over the replicas.  Nothing of the
 theory is stored: the deviations of any model are computed from these lines
@@ -136,6 +138,8 @@ def run_point(args, index, request):
     req["times"] = times
     req["simulation"] = {"particles": args.particles, "replicas": args.replicas,
                          "seed": args.seed * 100000 + index}
+    if args.warmup > 0:
+        req["simulation"]["warmup"] = args.warmup
     d = granmix(args.bin, "simulate", req)
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     sim = d["simulation"]
@@ -149,7 +153,7 @@ def run_point(args, index, request):
             row[key] = None if s[key] is None else [s[key][j] for j in keep]
         out_species.append(row)
     return {"id": index, "request": request, "times": [times[j] for j in keep],
-            "particles": args.particles, "replicas": args.replicas,
+            "particles": args.particles, "replicas": args.replicas, "warmup": args.warmup,
             "seed": req["simulation"]["seed"], "collisions": sim["collisions"],
             "cpu_seconds": round((r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime), 3),
             "wall_seconds": round(time.time() - t0, 3), "species": out_species}
@@ -164,6 +168,8 @@ def main():
     ap.add_argument("--particles", type=int, default=4000)
     ap.add_argument("--replicas", type=int, default=4)
     ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--warmup", type=int, default=0,
+                    help="collisions per host particle before the clocks start (0: none)")
     args = ap.parse_args()
     rng = random.Random(args.seed)
     mixtures = [draw_mixture(rng) for _ in range(args.points)]

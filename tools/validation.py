@@ -476,8 +476,8 @@ def main():
                 "early on includes the simulation's relaxation to its own state.  Here the "
                 "same mixtures are simulated again with a warm-up (`\"simulation\": "
                 "{\"warmup\": N}`: N collisions per host particle without observation, then "
-                "every velocity and spin scaled by one factor back to the requested host "
-                "temperature, which maps an HCS onto an HCS), so both models are compared "
+                "every velocity and spin scaled by one factor so that the first species is "
+                "back at its requested T_tr, which maps an HCS onto an HCS), so both models are compared "
                 "with the simulation's own HCS.  Largest deviation per case (half the "
                 "replicas of the runs above, seed 2); the \"no warm-up\" columns repeat the "
                 "summary above.\n")

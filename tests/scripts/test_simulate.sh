@@ -229,6 +229,21 @@ for j in range(1, 4):
 # not at the theory value imposed at t = 0 without it
 assert sb["species"][0]["T_rot_series"][0] != sa["species"][0]["T_rot_series"][0]
 '
+# In a mixture the scale is the first species' T_tr (that of an HCS
+# request): after the warm-up the first species starts at it exactly and
+# the others at the simulation's own ratios, which differ from the
+# theory's imposed at t = 0 without warm-up.
+echo "{$base, \"simulation\": {\"particles\": 3000, \"replicas\": 3, \"seed\": 11, \"warmup\": 100}}" >"$tmp/wmix.json"
+"$bin/granmix" simulate "$tmp/wmix.json" >"$tmp/wmix.out" 2>/dev/null
+pycheck "warm-up of a mixture: the first species starts at its requested T_tr" '
+a = json.load(open(tmp + "/sim.out"))
+b = json.load(open(tmp + "/wmix.out"))
+s0, s1 = b["simulation"]["species"]
+assert abs(s0["T_tr_series"][0] / b["species"][0]["T_tr"] - 1) < 1e-12, s0["T_tr_series"][0]
+r_theory = a["simulation"]["species"][1]["T_tr_series"][0] / a["simulation"]["species"][0]["T_tr_series"][0]
+r_warm = s1["T_tr_series"][0] / s0["T_tr_series"][0]
+assert abs(r_warm / r_theory - 1) > 1e-6, (r_warm, r_theory)
+'
 echo '{"species": [{"name": "a", "mass": 1, "diameter": 1, "density": 0.01, "T_tr": 1, "T_rot": 1}],
       "restitution": {"normal": 0.8, "tangential": 0.4}, "times": [0, 5], "start": "given",
       "simulation": {"particles": 1000, "warmup": 10}}' >"$tmp/wg.json"
