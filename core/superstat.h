@@ -27,10 +27,10 @@
  *
  * Not (yet) part of the served extended model: on the calibration map it
  * brings the extended temperatures closer to the simulations (mean
- * deviation 5.9 -> 5.1 %, median 2.4 -> 1.9 %), but the map's estimate of
- * the extended model's error then brackets fewer held-out checks (751 ->
- * 740 of 778; 748 with a calibration group of its own), the condition set
- * for adopting it; docs/theory.md 6.9.
+ * deviation 6.4 -> 5.2 %, median 2.3 -> 1.6 %), but the map's D gets
+ * slightly worse and the map's estimate of the extended model's error
+ * brackets fewer held-out checks, the conditions set for adopting it;
+ * docs/theory.md 6.9.
  * tools/superstat_hcs.c and `make superstat-check` run it.
  *
  * The log-normal is integrated by a GM_SUPERSTAT_NODES-point Gauss-Hermite
