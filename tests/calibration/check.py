@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
 """The model-error estimate against simulations kept out of the map.
 
-    python3 tests/calibration/check.py BIN_DIR [HELDOUT.jsonl] [--min-fraction F]
+    python3 tests/calibration/check.py BIN_DIR [HELDOUT.jsonl ...] [--min-fraction F]
 
-data/calibration/heldout.jsonl holds seeded simulations of mixtures drawn
-by the campaign's generator with another seed (tools/calibration_campaign.py
---seed 2): none of them is in the map.  For every simulated species, model
+data/calibration/heldout.jsonl and heldout_seed3.jsonl hold seeded
+simulations of mixtures drawn by the campaign's generator with other seeds
+(tools/calibration_campaign.py --seed 2 and --seed 3): none of them is in
+the map.  Each set is judged on its own.  For every simulated species, model
 and quantity, the service's meta.model estimate (the map interpolated at
 that mixture) must bracket the measured deviation within a factor 2 plus 2
 percentage points:  est/2 - 0.02 <= |measured| <= 2 est + 0.02.  Each
@@ -34,42 +35,51 @@ for a in rest:
     elif not a.startswith("--"):
         args.append(a)
 BIN = args[0] if args else os.path.join(ROOT, "bin")
-HELD = args[1] if len(args) > 1 else os.path.join(ROOT, "data", "calibration", "heldout.jsonl")
+HELD = args[1:] or [os.path.join(ROOT, "data", "calibration", name)
+                   for name in ("heldout.jsonl", "heldout_seed3.jsonl")]
 
 TALLY = Tally(show_ok=False)
 check = TALLY.check
 
 
-rows = CB.collect(BIN, HELD)
-total = good = 0
-by = {}
-for r in rows:
-    for m in CB.MODELS:
-        for q in CB.QUANTITIES:
-            d = r["dev"][m][q]
-            e = r["estimate"][m][q]
-            check("point %d species %d %s %s: an estimate exists" % (r["id"], r["species"], m, q),
-                  e["value"] is not None and e["uncertainty"] is not None
-                  and e["value"] >= 0 and e["uncertainty"] >= 0, str(e))
-            if d is None or e["value"] is None:
-                continue
-            meas, est = d[0], e["value"]
-            ok = est / 2 - 0.02 <= meas <= 2 * est + 0.02
-            total += 1
-            good += ok
-            t = by.setdefault((m, q), [0, 0])
-            t[0] += ok
-            t[1] += 1
-            if not ok:
-                print("outside: point %d species %d %-8s %-12s measured %.3f (stat %.3f), "
-                      "estimate %.3f +- %.3f" % (r["id"], r["species"], m, q, meas, d[1] or 0,
-                                                 est, e["uncertainty"]))
-for (m, q), (g, t) in sorted(by.items()):
-    print("bracketed: %-8s %-12s %d of %d (%.0f %%)" % (m, q, g, t, 100.0 * g / t))
-fraction = good / total if total else 0
-print("bracketed: %d of %d checks (%.1f %%) on %d held-out species" % (good, total,
-                                                                    100 * fraction, len(rows)))
-check("at least %.0f %% of the held-out deviations bracketed" % (100 * MIN_FRACTION),
-      fraction >= MIN_FRACTION, "%.3f" % fraction)
-check("held-out simulations read", len(rows) >= 50, str(len(rows)))
+def judge(path):
+    """Checks one held-out set; prints its misses and shares."""
+    name = os.path.basename(path)
+    rows = CB.collect(BIN, path)
+    total = good = 0
+    by = {}
+    for r in rows:
+        for m in CB.MODELS:
+            for q in CB.QUANTITIES:
+                d = r["dev"][m][q]
+                e = r["estimate"][m][q]
+                check("%s point %d species %d %s %s: an estimate exists"
+                      % (name, r["id"], r["species"], m, q),
+                      e["value"] is not None and e["uncertainty"] is not None
+                      and e["value"] >= 0 and e["uncertainty"] >= 0, str(e))
+                if d is None or e["value"] is None:
+                    continue
+                meas, est = d[0], e["value"]
+                ok = est / 2 - 0.02 <= meas <= 2 * est + 0.02
+                total += 1
+                good += ok
+                t = by.setdefault((m, q), [0, 0])
+                t[0] += ok
+                t[1] += 1
+                if not ok:
+                    print("outside: %s point %d species %d %-8s %-12s measured %.3f (stat %.3f), "
+                          "estimate %.3f +- %.3f" % (name, r["id"], r["species"], m, q, meas,
+                                                     d[1] or 0, est, e["uncertainty"]))
+    for (m, q), (g, t) in sorted(by.items()):
+        print("bracketed: %s %-8s %-12s %d of %d (%.0f %%)" % (name, m, q, g, t, 100.0 * g / t))
+    fraction = good / total if total else 0
+    print("bracketed: %s %d of %d checks (%.1f %%) on %d held-out species"
+          % (name, good, total, 100 * fraction, len(rows)))
+    check("%s: at least %.0f %% of the held-out deviations bracketed" % (name, 100 * MIN_FRACTION),
+          fraction >= MIN_FRACTION, "%.3f" % fraction)
+    check("%s: held-out simulations read" % name, len(rows) >= 50, str(len(rows)))
+
+
+for path in HELD:
+    judge(path)
 TALLY.finish()
