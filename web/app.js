@@ -324,14 +324,19 @@
     });
     $('model-note').textContent = 'model "' + model.name + '": the expected |simulation / ' +
       'model − 1|, from a calibration map of ' + model.map_rows + ' simulated species ' +
-      '(docs/theory.md). "check with a simulation" runs /v1/simulate on this mixture.';
+      '(docs/theory.md). "check with a simulation" runs /v1/simulate on this mixture ' +
+      '(from the HCS after a warm-up, as the map).';
   }
 
   /* Runs /v1/simulate on the form's mixture and overlays the simulated MSD
-   * (points with error bars) on the plot. */
+   * (points with error bars) on the plot.  From the HCS it first warms up
+   * (300 collisions per host particle), as the calibration map does, so
+   * the overlay is the simulation's own cooling state that the expected
+   * deviation describes. */
   async function checkSimulation() {
     const req = buildRequest();
     req.simulation = { particles: 20000, replicas: 4, seed: 1 };
+    if ((req.start || 'hcs') === 'hcs') req.simulation.warmup = 300;
     setCurl(curlFor('/v1/simulate', req));
     setStatus($('sim-status'), 'simulating…', 'busy');
     const t0 = performance.now();

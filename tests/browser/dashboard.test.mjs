@@ -270,6 +270,8 @@ test('the expected model deviation is shown beside the numbers, and a simulation
   const legend = await page.$$eval('#msd-plot .u-legend .u-label', (ls) => ls.map((l) => l.textContent));
   for (const sp of doc.species) assert.ok(legend.includes('simulated ' + sp.name), legend.join(','));
   assert.match(await page.textContent('#curl-text'), /\/v1\/simulate/);
+  // from the HCS it warms up first, as the calibration map's simulations do
+  assert.match(await page.textContent('#curl-text'), /"warmup":300/);
   // per-pair restitution: a pair listed twice is marked at the pairs field
   await page.fill('#pairs', JSON.stringify([{ species: [0, 1], normal: 0.8 },
     { species: [1, 0], normal: 0.7 }]));
