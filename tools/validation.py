@@ -510,7 +510,10 @@ def main():
                 "simulations of other mixtures; none of these cases is in it), beside the "
                 "largest deviation measured here.  The map's MSD is defined at the end of a "
                 "run of 20 tau_v (at most 5 tau0 of reduced time), the cases here run to "
-                "other times, so the comparison is indicative.\n")
+                "other times, and the map observes every simulation after a warm-up (in "
+                "its own HCS) while the measured column is the run from the theory's start "
+                "(the warm-up table above has the MSD and D from the own HCS), so the "
+                "comparison is indicative.\n")
     head.append("| case | model | temperatures: expected / measured | D: expected / measured "
                 "| MSD: expected / measured |")
     head.append("|---|---|---|---|---|")
