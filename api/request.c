@@ -827,6 +827,9 @@ static void gm_build(gm_request *req, gm_input *in, const gm_api_options *opts, 
         return;
     }
     req->scene = s;
+    /* the warnings name species as the response does */
+    s->names = req->names;
+    s->name_stride = GM_API_NAME_MAX + 1;
     gm_error err;
     gm_error_clear(&err);
     for (size_t k = 0; k < n; k++) {

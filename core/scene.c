@@ -20,6 +20,20 @@
 #include "spin_tail.h"
 #include "transport.h"
 
+/* Room for "species \"<name>\"" with the longest name a caller passes. */
+#define GM_LABEL_SIZE 96
+
+/* How a warning names species k: by the scene's names when it has them,
+ * else by its position counted from 1. */
+static const char *species_label(const gm_scene *s, size_t k, char buf[GM_LABEL_SIZE])
+{
+    if (s->names != NULL)
+        snprintf(buf, GM_LABEL_SIZE, "species \"%s\"", s->names + k * s->name_stride);
+    else
+        snprintf(buf, GM_LABEL_SIZE, "species %zu", k + 1);
+    return buf;
+}
+
 void gm_scene_warn(gm_scene *scene, const char *fmt, ...)
 {
     if (scene->n_warnings >= GM_MAX_WARNINGS)
@@ -179,25 +193,26 @@ static void extended_species(const gm_mixture *mix, size_t k, const double *T_tr
 /* The extended model's warnings for species k (at the start). */
 static void extended_warnings(gm_scene *s, size_t k, const ext_memory *em)
 {
+    char label[GM_LABEL_SIZE];
     if (!em->s2_usable)
         gm_scene_warn(s,
-                      "the second-Sonine correction of species %zu is not usable here "
+                      "the second-Sonine correction of %s is not usable here "
                       "(its projection is not definite); the first-Sonine memory is kept",
-                      k + 1);
+                      species_label(s, k, label));
     else if (fabs(em->s2_factor - 1.0) > 0.1)
         gm_scene_warn(s,
-                      "accuracy degraded: the second-Sonine correction of species %zu is "
+                      "accuracy degraded: the second-Sonine correction of %s is "
                       "%+.0f %% of its diffusion coefficient, beyond the range where the "
                       "terms it leaves out (third Sonine, spin trial functions) are small",
-                      k + 1, 100.0 * (em->s2_factor - 1.0));
+                      species_label(s, k, label), 100.0 * (em->s2_factor - 1.0));
     if (em->spin_unstable)
         gm_scene_warn(s,
-                      "accuracy degraded: species %zu spins so fast that, at its larger "
+                      "accuracy degraded: %s spins so fast that, at its larger "
                       "spins, its spin kicks heat it faster than its collisions relax it "
                       "(the projection at a given spin is unstable there): its velocity "
                       "and spin are correlated, which the Maxwellian closure leaves out "
                       "(its MSD can be far below the extended model's)",
-                      k + 1);
+                      species_label(s, k, label));
 }
 
 /* The extended model in the HCS: the velocity memory with the precession
@@ -268,6 +283,7 @@ static void flag_overflow(gm_scene *s, double *series, size_t count, const char 
  * of the 37 species where this happens). */
 static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
 {
+    char label[GM_LABEL_SIZE];
     size_t n = s->mix->n;
     free(s->a20);
     s->a20 = s->a02 = s->a11 = NULL;
@@ -303,11 +319,11 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
     }
     if (heavy_tail >= 0)
         gm_scene_warn(s,
-                      "accuracy degraded: the spin distribution of species %d has a power-law "
+                      "accuracy degraded: the spin distribution of %s has a power-law "
                       "tail, its moments finite only below the order %.4g (docs/theory.md 6.8): "
                       "its fourth moment, which the cumulant a02 stands for, is past the "
                       "cumulant theory's pole at order 4",
-                      heavy_tail + 1, s->spin_tail[heavy_tail]);
+                      species_label(s, (size_t)heavy_tail, label), s->spin_tail[heavy_tail]);
     double *T_tr = block + 3 * n, *T_rot = block + 4 * n;
     memcpy(T_tr, s->T_tr, n * sizeof *T_tr);
     memcpy(T_rot, s->T_rot, n * sizeof *T_rot);
@@ -340,11 +356,12 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
         (status != GM_OK || cr.largest > GM_CUMULANT_RANGE || fabs(b[worst]) > GM_CUMULANT_RANGE)) {
         if (status == GM_OK)
             gm_scene_warn(s,
-                          "accuracy degraded: the velocity-spin orientation of species %d is "
+                          "accuracy degraded: the velocity-spin orientation of %s is "
                           "b = %.2g in the linear theory (with the largest cumulant %.2g), beyond "
                           "the range |b|, |a| <= %.2g where it holds; the temperatures and the "
                           "memory leave the orientation out (b = 0)",
-                          worst + 1, b[worst], cr.largest, GM_CUMULANT_RANGE);
+                          species_label(s, (size_t)worst, label), b[worst], cr.largest,
+                          GM_CUMULANT_RANGE);
         else
             gm_scene_warn(s, "accuracy degraded: the velocity-spin orientation of the rough "
                              "tracers has no solution in the linear theory; the temperatures and "
@@ -389,12 +406,12 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
         double nu = gm_cumulants_negative_part(block[k], block[n + k], block[2 * n + k]);
         if (!(nu <= GM_CUMULANT_NEGATIVE_MAX)) {
             gm_scene_warn(s,
-                          "accuracy degraded: the cumulant ansatz of species %zu (a20 = %.2g, "
+                          "accuracy degraded: the cumulant ansatz of %s (a20 = %.2g, "
                           "a02 = %.2g, a11 = %.2g) is negative for %.2g %% of its particles, "
                           "beyond the %.0f %% where it describes a distribution; the "
                           "temperatures are the paper's",
-                          k + 1, block[k], block[n + k], block[2 * n + k], 100.0 * nu,
-                          100.0 * GM_CUMULANT_NEGATIVE_MAX);
+                          species_label(s, k, label), block[k], block[n + k], block[2 * n + k],
+                          100.0 * nu, 100.0 * GM_CUMULANT_NEGATIVE_MAX);
             free(block);
             return GM_OK;
         }
@@ -402,10 +419,11 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
     if (!nonlinear && cr.largest > GM_CUMULANT_RANGE) {
         free(block);
         gm_scene_warn(s,
-                      "accuracy degraded: a cumulant of species %d is %.2g in the linear "
+                      "accuracy degraded: a cumulant of %s is %.2g in the linear "
                       "cumulant theory, beyond the range |a| <= %.2g where it holds; the "
                       "temperatures are the paper's",
-                      cr.largest_species + 1, cr.largest, GM_CUMULANT_RANGE);
+                      species_label(s, (size_t)cr.largest_species, label), cr.largest,
+                      GM_CUMULANT_RANGE);
         return GM_OK;
     }
     memcpy(s->T_tr, T_tr, n * sizeof *T_tr);

@@ -39,7 +39,7 @@ enum {
 typedef enum { GM_MODEL_PAPER = 0, GM_MODEL_EXTENDED = 1 } gm_model;
 
 #define GM_MAX_WARNINGS 16
-#define GM_WARNING_SIZE 320
+#define GM_WARNING_SIZE 448
 
 typedef struct gm_scene {
     /* ---- input ---------------------------------------------------------
@@ -95,6 +95,11 @@ typedef struct gm_scene {
     double relaxation_time; /* 1 / slowest relaxation rate towards the HCS; NAN if none */
     long ode_steps;         /* accepted steps of the numerical path (both passes) */
     size_t n_warnings;
+    /* Optional species names for the warnings (the request's: species k's
+     * at names + k * name_stride), so that a warning names a species as the
+     * response does; NULL: "species N", N counted from 1. */
+    const char *names;
+    size_t name_stride;
     char warnings[GM_MAX_WARNINGS][GM_WARNING_SIZE];
 
     double *series_block; /* internal: the one allocation behind the series */

@@ -25,6 +25,7 @@ numbers against those of the build before the cumulant theory, stored in
 tests/extended/paper_numbers.json).  Ends with "N passed, M failed"."""
 import itertools
 import json
+import re
 import math
 import os
 import sys
@@ -308,6 +309,16 @@ for name, req in OUT.items():
     warned = any("accuracy degraded" in w and "paper's" in w for w in ex["meta"]["warnings"])
     check("%s: the paper's temperatures, a warning, no cumulants" % name,
           rc == 0 and same and warned and all("cumulants" not in x for x in ex["species"]))
+
+# the warnings name a species as the response does (by its name, never by a
+# position that could be read as another species' name or index)
+_, b = run("temperatures", dict(OUT["heavy rough tracer (its ansatz negative for 1.1 % of it)"],
+                                model="extended"))
+degraded = [w for w in json.loads(b)["meta"]["warnings"] if w.startswith("accuracy degraded")
+            and "species" in w]
+check("heavy rough tracer: every species warning names it 'species \"tr\"'",
+      len(degraded) >= 2 and all('species "tr"' in w for w in degraded) and
+      not any(re.search(r"species [0-9]", w) for w in degraded), str(degraded))
 
 # one component of smooth spheres: the balance of <c^4> is a quadratic in a2
 # whose coefficients are the integrals above; its root nearest 0 is the
