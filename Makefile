@@ -290,8 +290,8 @@ validation: $(BINDIR)/granmix
 
 # make validation-map: the calibration campaign behind meta.model (seeded
 # DSMC runs over mixtures, tools/calibration_campaign.py: 640 map points and
-# two sets of 60 held out, 12000 particles x 6 replicas each after a warm-up
-# of 300 collisions per host particle, 970 CPU seconds in all),
+# three sets of 60 held out, 12000 particles x 6 replicas each after a
+# warm-up of 300 collisions per host particle, 1040 CPU seconds in all),
 # then the map compiled into core/calibration_table.c
 # (tools/calibration_build.py) and the OpenAPI examples refreshed (they show
 # meta.model).  CAMPAIGN_FRESH=1 reruns every simulation instead of resuming
@@ -300,13 +300,15 @@ CAL_DIR := data/calibration
 .PHONY: validation-map
 validation-map: $(BINDIR)/granmix
 	@if [ "$(CAMPAIGN_FRESH)" = 1 ]; then \
-	  rm -f $(CAL_DIR)/map.jsonl $(CAL_DIR)/heldout.jsonl $(CAL_DIR)/heldout_seed3.jsonl; fi
+	  rm -f $(CAL_DIR)/map.jsonl $(CAL_DIR)/heldout*.jsonl; fi
 	python3 tools/calibration_campaign.py $(BINDIR) $(CAL_DIR)/map.jsonl --points 640 --seed 1 \
 	  --particles 12000 --replicas 6 --warmup 300
 	python3 tools/calibration_campaign.py $(BINDIR) $(CAL_DIR)/heldout.jsonl --points 60 --seed 2 \
 	  --particles 12000 --replicas 6 --warmup 300
 	python3 tools/calibration_campaign.py $(BINDIR) $(CAL_DIR)/heldout_seed3.jsonl --points 60 \
 	  --seed 3 --particles 12000 --replicas 6 --warmup 300
+	python3 tools/calibration_campaign.py $(BINDIR) $(CAL_DIR)/heldout_seed4.jsonl --points 60 \
+	  --seed 4 --particles 12000 --replicas 6 --warmup 300
 	python3 tools/calibration_build.py $(BINDIR) $(CAL_DIR)/map.jsonl core/calibration_table.c \
 	  $(CAL_DIR)/map_deviations.json
 	$(MAKE) --no-print-directory all openapi

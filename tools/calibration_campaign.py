@@ -11,7 +11,8 @@ N collisions per host particle unobserved first, so that every observation
 is made in the simulation's own cooling state, which is what an HCS answer
 describes), and writes one JSON line per point: the request,
 a few observation times, and per species the simulated temperatures, MSD and
-Green-Kubo D with their standard errors over the replicas.  Nothing of the
+Green-Kubo D with their standard errors over the replicas, and the
+cumulants a20, a02, a11 (and b) with theirs at the first and last time.  Nothing of the
 theory is stored: the deviations of any model are computed from these lines
 by tools/calibration_build.py, so the same campaign calibrates every model.
 
@@ -151,6 +152,13 @@ def run_point(args, index, request):
         for key in ("T_tr_series", "T_tr_series_err", "T_rot_series", "T_rot_series_err",
                     "msd", "msd_err"):
             row[key] = None if s[key] is None else [s[key][j] for j in keep]
+        # the velocity and spin cumulants (and a rough tracer's orientation b)
+        # at the first and the last time: the shape of the distribution, not
+        # only its width, where the observation starts and where it ends
+        cum = s.get("cumulants")
+        ends = (keep[0], keep[-1])
+        row["cumulants"] = None if cum is None else {
+            key: (None if cum[key] is None else [cum[key][j] for j in ends]) for key in cum}
         out_species.append(row)
     return {"id": index, "request": request, "times": [times[j] for j in keep],
             "particles": args.particles, "replicas": args.replicas, "warmup": args.warmup,
