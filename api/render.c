@@ -223,15 +223,18 @@ static void gm_model_warnings(const gm_request *req, const gm_cal_estimate *est,
             continue;
         }
         named++;
+        /* the map measures the simulation after its warm-up: a check of an
+         * HCS answer starts there too */
+        char how[64] = "a \"simulation\" object";
+        if (s->start == GM_START_HCS && gm_cal_warmup > 0)
+            snprintf(how, sizeof how, "\"simulation\":{\"warmup\":%d}", gm_cal_warmup);
         char line[GM_WARNING_SIZE + 256];
         snprintf(line, sizeof line,
                  "species \"%s\" is expected to deviate from the simulation by %s (the %s "
                  "model, meta.model); check with /v1/simulate (the same request with %s "
                  "added)%s",
                  gm_request_name(req, k), w, s->model == GM_MODEL_EXTENDED ? "extended" : "paper's",
-                 /* the map measures the simulation's own HCS: a warm-up reaches it */
-                 s->start == GM_START_HCS ? "\"simulation\":{\"warmup\":300}"
-                                          : "a \"simulation\" object",
+                 how,
                  s->model == GM_MODEL_EXTENDED ? ""
                                                : ", or try the extended model (\"model\" "
                                                  "set to \"extended\")");

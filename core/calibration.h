@@ -78,6 +78,10 @@ extern const double gm_cal_bandwidth[2];         /* kernel width per model, in s
  * near (the local spread is shrunk towards it with the weight of one
  * point). */
 extern const double gm_cal_loo_rms[2];
+/* The warm-up every map simulation ran before its clocks started
+ * (collisions per host particle; 0: none): the deviations are measured from
+ * the state it reaches, so a check of an answer should start there too. */
+extern const int gm_cal_warmup;
 
 /* The floor added before the logarithm: deviations below 1 % are not
  * resolved by the map's statistics anyway. */

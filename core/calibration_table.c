@@ -1327,4 +1327,5 @@ const size_t gm_cal_table_rows = sizeof gm_cal_table / sizeof gm_cal_table[0];
 const double gm_cal_scale[GM_CAL_GROUPS] = {0.1840837044677677, 0.6227153192962998, 1.6548148695337987, 0.4707267129688741, 0.13809744633202847, 0.0878159706996442, 0.321588580249635, 0.333050710394465, 1.6123935719405325};
 const double gm_cal_bandwidth[2] = {0.55, 0.55};
 const double gm_cal_loo_rms[2] = {0.4815932203154077, 0.5170923778527557};
+const int gm_cal_warmup = 300;
 /* clang-format on */

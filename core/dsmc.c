@@ -1811,23 +1811,24 @@ static void run_fail(gm_run *run, const gm_error *err)
     atomic_store(&run->stop, 1);
 }
 
-/* The temperature the warm-up scales back: the first species' summed
- * translational temperature (sum of m v^2 / 3 over its particles) when it is
- * a host, because the first species' T_tr is what sets the scale of an HCS
- * request; the hosts' sum when the first species is a tracer (a few test
- * particles are too noisy a thermometer). */
-static int scale_is_first(const gm_dsmc_replica *rep)
+/* Whether species k sets the temperature scale the warm-up restores: the
+ * first species alone when it is a host, because its T_tr is what sets the
+ * scale of an HCS request; every host when the first species is a tracer (a
+ * few test particles are too noisy a thermometer). */
+static int sets_scale(const gm_dsmc_replica *rep, size_t k)
 {
-    return !rep->tracer[0] && rep->count[0] > 0;
+    int first = !rep->tracer[0] && rep->count[0] > 0;
+    return !rep->tracer[k] && (!first || k == 0);
 }
 
+/* The summed translational temperature (m v^2 / 3 over the particles) of
+ * the species that set the scale. */
 static double scale_temperature_sum(const gm_dsmc_replica *rep)
 {
     const gm_mixture *mix = rep->mix;
-    int first = scale_is_first(rep);
     double have = 0;
     for (size_t k = 0; k < rep->n; k++) {
-        if (rep->tracer[k] || (first && k > 0))
+        if (!sets_scale(rep, k))
             continue;
         for (size_t a = rep->base[k]; a < rep->base[k] + rep->count[k]; a++)
             for (int c = 0; c < 3; c++)
@@ -1890,13 +1891,12 @@ static int warm_up(gm_run *run, gm_dsmc_replica *rep, size_t r, gm_error *err)
 {
     const gm_dsmc_params *p = run->p;
     double hosts = 0, want = 0;
-    int first = scale_is_first(rep);
-    for (size_t k = 0; k < rep->n; k++)
-        if (!rep->tracer[k]) {
+    for (size_t k = 0; k < rep->n; k++) {
+        if (!rep->tracer[k])
             hosts += (double)rep->count[k];
-            if (!first || k == 0)
-                want += (double)rep->count[k] * p->T_tr0[k];
-        }
+        if (sets_scale(rep, k))
+            want += (double)rep->count[k] * p->T_tr0[k];
+    }
     double target = 0.5 * p->warmup * hosts;
     while ((double)gm_dsmc_replica_collisions(rep) < target) {
         /* a time never reached: the candidate budget ends each call */

@@ -156,7 +156,18 @@ def kernel_loo(X, Y, h):
     return err / max(n, 1)
 
 
-def build_table(rows, table_path):
+def map_warmup(path):
+    """The warm-up (collisions per host particle) every simulation of the map
+    ran before its clocks started: one value for the whole map, since the
+    service tells users to check against the same (0: none)."""
+    with open(path) as f:
+        values = {json.loads(line).get("warmup", 0) for line in f if line.strip()}
+    if len(values) != 1:
+        raise SystemExit("calibration: the map mixes warm-ups %s" % sorted(values))
+    return values.pop()
+
+
+def build_table(rows, table_path, warmup):
     if len(rows) > 4096:  # GM_CAL_MAX_ROWS
         raise SystemExit("calibration: %d rows, more than GM_CAL_MAX_ROWS" % len(rows))
     ng = len(GROUPS)
@@ -202,6 +213,7 @@ def build_table(rows, table_path):
     lines.append("const double gm_cal_bandwidth[2] = {%s};" %
                  ", ".join(num(bandwidth[m]) for m in MODELS))
     lines.append("const double gm_cal_loo_rms[2] = {%s};" % ", ".join(num(loo[m]) for m in MODELS))
+    lines.append("const int gm_cal_warmup = %d;" % warmup)
     lines.append("/* clang-format on */")
     with open(table_path, "w") as f:
         f.write("\n".join(lines) + "\n")
@@ -216,7 +228,7 @@ def main():
         return
     map_path, table_path, dev_path = sys.argv[2:5]
     rows = collect(bin_dir, map_path)
-    build_table(rows, table_path)
+    build_table(rows, table_path, map_warmup(map_path))
     with open(dev_path, "w") as f:
         json.dump(rows, f, separators=(",", ":"))
     print("calibration: wrote %s (%d rows) and %s" % (table_path, len(rows), dev_path),

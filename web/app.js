@@ -330,9 +330,10 @@
 
   /* Runs /v1/simulate on the form's mixture and overlays the simulated MSD
    * (points with error bars) on the plot.  From the HCS it first warms up
-   * (300 collisions per host particle), as the calibration map does, so
-   * the overlay is the simulation's own cooling state that the expected
-   * deviation describes. */
+   * (300 collisions per host particle), as the calibration map does
+   * (gm_cal_warmup of core/calibration_table.c, which the service's
+   * warnings quote), so the overlay is the simulation's own cooling state
+   * that the expected deviation describes. */
   async function checkSimulation() {
     const req = buildRequest();
     req.simulation = { particles: 20000, replicas: 4, seed: 1 };
