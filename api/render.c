@@ -228,7 +228,7 @@ static void gm_model_warnings(const gm_request *req, const gm_cal_estimate *est,
         char how[64] = "a \"simulation\" object";
         if (s->start == GM_START_HCS && gm_cal_warmup > 0)
             snprintf(how, sizeof how, "\"simulation\":{\"warmup\":%d}", gm_cal_warmup);
-        char line[GM_WARNING_SIZE + 256];
+        char line[GM_WARNING_SIZE + 256 + sizeof how];
         snprintf(line, sizeof line,
                  "species \"%s\" is expected to deviate from the simulation by %s (the %s "
                  "model, meta.model); check with /v1/simulate (the same request with %s "
