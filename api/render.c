@@ -112,7 +112,8 @@ static const char *const gm_group_names[GM_CAL_GROUPS] = {"eps",
                                                           "packing_fraction",
                                                           "number_fraction",
                                                           "spin_precession",
-                                                          "ln_temperature_ratio"};
+                                                          "ln_temperature_ratio",
+                                                          "mixture_of_maxwellians"};
 
 static void gm_put_estimate(gm_buf *b, const char *key, double value, double uncertainty, int first)
 {
@@ -134,7 +135,8 @@ static int gm_returns(gm_endpoint endpoint, int q)
 static void gm_model_estimates(const gm_scene *s, gm_cal_estimate *est, double *groups)
 {
     for (size_t k = 0; k < s->mix->n; k++) {
-        gm_calibration_groups(s->mix, k, s->T_tr, s->T_rot, groups + k * GM_CAL_GROUPS);
+        gm_calibration_groups(s->mix, k, s->T_tr, s->T_rot, s->superstat,
+                              groups + k * GM_CAL_GROUPS);
         gm_calibration_estimate((int)s->model, groups + k * GM_CAL_GROUPS, &est[k]);
     }
 }
@@ -171,7 +173,9 @@ static void gm_render_model(const gm_request *req, const gm_cal_estimate *est, c
         gm_json_put_double(b, est[k].neighbours);
         gm_json_put_key(b, "groups", 0);
         gm_buf_putc(b, '{');
-        for (int g = 0; g < GM_CAL_GROUPS; g++) {
+        /* the closure group belongs to the extended model's estimate */
+        int ng = s->model == GM_MODEL_EXTENDED ? GM_CAL_GROUPS : GM_CAL_GROUPS_PAPER;
+        for (int g = 0; g < ng; g++) {
             gm_json_put_key(b, gm_group_names[g], g == 0);
             gm_json_put_double(b, groups[k * GM_CAL_GROUPS + g]);
         }

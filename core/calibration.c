@@ -8,7 +8,7 @@
 #include "transport.h"
 
 void gm_calibration_groups(const gm_mixture *mix, size_t k, const double *T_tr, const double *T_rot,
-                           double groups[GM_CAL_GROUPS])
+                           int superstat, double groups[GM_CAL_GROUPS])
 {
     size_t n = mix->n;
     double w_sum = 0, eps = 0, beta = 0, lm = 0, ls = 0, lT = 0;
@@ -38,6 +38,7 @@ void gm_calibration_groups(const gm_mixture *mix, size_t k, const double *T_tr, 
     gm_precession_eval(mix, k, T_tr, T_rot, 0.0, tau_v, &pr);
     groups[7] = log1p(pr.kappa * pr.omega0 * tau_v);
     groups[8] = lT / w_sum;
+    groups[9] = superstat ? 1.0 : 0.0;
 }
 
 size_t gm_calibration_rows(void) { return gm_cal_table_rows; }
@@ -48,6 +49,8 @@ void gm_calibration_estimate(int model, const double groups[GM_CAL_GROUPS], gm_c
     double h = gm_cal_bandwidth[m];
     double sw[GM_CAL_QUANTITIES] = {0}, sy[GM_CAL_QUANTITIES] = {0}, syy[GM_CAL_QUANTITIES] = {0};
     double w_all = 0, w2_all = 0;
+    /* the paper model's distance leaves out the closure group */
+    int ng = m == 1 ? GM_CAL_GROUPS : GM_CAL_GROUPS_PAPER;
     double z[GM_CAL_GROUPS];
     for (int g = 0; g < GM_CAL_GROUPS; g++)
         z[g] = groups[g] / gm_cal_scale[g];
@@ -73,7 +76,7 @@ void gm_calibration_estimate(int model, const double groups[GM_CAL_GROUPS], gm_c
                     *x2 = gm_cal_table[r0 + 2].groups, *x3 = gm_cal_table[r0 + 3].groups,
                     *x4 = gm_cal_table[r0 + 4].groups, *x5 = gm_cal_table[r0 + 5].groups,
                     *x6 = gm_cal_table[r0 + 6].groups, *x7 = gm_cal_table[r0 + 7].groups;
-        for (int g = 0; g < GM_CAL_GROUPS; g++) {
+        for (int g = 0; g < ng; g++) {
             float zg = zf[g];
             u = zg - x0[g];
             a0 += u * u;
@@ -101,7 +104,7 @@ void gm_calibration_estimate(int model, const double groups[GM_CAL_GROUPS], gm_c
     for (size_t r = r0; r < rows; r++) {
         const float *x = gm_cal_table[r].groups; /* the table holds scaled groups */
         float d2 = 0;
-        for (int g = 0; g < GM_CAL_GROUPS; g++)
+        for (int g = 0; g < ng; g++)
             d2 += (zf[g] - x[g]) * (zf[g] - x[g]);
         d2s[r] = d2;
         d2_min = d2 < d2_min ? d2 : d2_min;

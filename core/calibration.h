@@ -30,8 +30,13 @@
  *   6 x_k       number fraction n_k / n (0 for a tracer)
  *   7 spin      ln(1 + Omega_k tau_v,k): precession per memory time
  *               (Omega = kappa_k sqrt(2 T_rot / I_k), extended.h; paper tau_v)
- *   8 ln T      collision-weighted mean ln(T_k / T_i) (HCS temperatures) */
-#define GM_CAL_GROUPS 9
+ *   8 ln T      collision-weighted mean ln(T_k / T_i) (HCS temperatures)
+ *   9 closure   1 where the extended model's HCS is the mixture of
+ *               Maxwellians (superstat.h), 0 otherwise; the extended model's
+ *               estimate only (the paper's never has it, and ignores it) */
+#define GM_CAL_GROUPS 10
+/* The groups the paper model's estimate uses: all but the closure. */
+#define GM_CAL_GROUPS_PAPER 9
 
 /* Most rows a compiled map may hold (the estimate keeps one distance per
  * row on the stack: 32 KiB). */
@@ -43,7 +48,7 @@ enum { GM_CAL_TEMPERATURES = 0, GM_CAL_D = 1, GM_CAL_MSD = 2, GM_CAL_QUANTITIES 
 /* The groups of species k at the HCS temperatures T_tr, T_rot (T_rot as in
  * cooling.h). */
 void gm_calibration_groups(const gm_mixture *mix, size_t k, const double *T_tr, const double *T_rot,
-                           double groups[GM_CAL_GROUPS]);
+                           int superstat, double groups[GM_CAL_GROUPS]);
 
 typedef struct gm_cal_estimate {
     double value[GM_CAL_QUANTITIES];       /* expected |sim / model - 1| */

@@ -18,6 +18,7 @@
 #include "sonine2.h"
 #include "sonine2_spin.h"
 #include "spin_tail.h"
+#include "superstat.h"
 #include "transport.h"
 
 /* Room for "species \"<name>\"" with the longest name a caller passes. */
@@ -162,10 +163,19 @@ typedef struct ext_memory {
 
 static void extended_species(const gm_mixture *mix, size_t k, const double *T_tr,
                              const double *T_rot, double xi_rot, double tau_v, double b,
-                             int check_spin, ext_memory *em)
+                             int check_spin, const double (*ss_param)[5], ext_memory *em)
 {
     gm_precession pr;
     gm_precession_eval_oriented(mix, k, T_tr, T_rot, xi_rot, tau_v, b, &pr);
+    if (ss_param != NULL && pr.kappa * pr.omega0 > 0) {
+        /* the mixture of Maxwellians: the dephasing over its own joint
+         * distribution (superstat.h); isotropic (b = 0) there */
+        pr.p = gm_superstat_dephased(mix, k, ss_param, pr.gamma + pr.gamma_w, pr.kappa);
+        double tau_ext = (1.0 - 2.0 * pr.p / 3.0) / (pr.gamma + 2.0 * pr.gamma_w * pr.p / 3.0);
+        pr.ratio = tau_ext * pr.gamma;
+        pr.tau_par = 1.0 / (1.0 - 2.0 * pr.p / 3.0);
+        pr.tau_perp = (1.0 - pr.p) * pr.tau_par;
+    }
     /* beyond first Sonine: the speed dependence of the collision rate
      * (sonine2.h); a correction of its own order, so the two multiply */
     gm_sonine2 s2;
@@ -225,7 +235,8 @@ static void extended_memory(gm_scene *s, double *tau_par, double *tau_perp, doub
         /* a rough tracer's velocity-spin orientation (orientation.h), where
          * the non-Maxwellian HCS has one; isotropic otherwise */
         double b = s->orientation != NULL && isfinite(s->orientation[k]) ? s->orientation[k] : 0.0;
-        extended_species(mix, k, s->T_tr, s->T_rot, s->cooling_rate_rot[k], s->tau_v[k], b, 1, &em);
+        extended_species(mix, k, s->T_tr, s->T_rot, s->cooling_rate_rot[k], s->tau_v[k], b, 1,
+                         s->superstat ? (const double(*)[5])s->superstat_param : NULL, &em);
         extended_warnings(s, k, &em);
         s->tau_v[k] *= em.ratio;
         s->D[k] = s->T_tr[k] * s->tau_v[k] / mix->mass[k];
@@ -287,6 +298,7 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
     size_t n = s->mix->n;
     free(s->a20);
     s->a20 = s->a02 = s->a11 = NULL;
+    s->superstat = 0;
     free(s->spin_tail);
     s->spin_tail = malloc(n * sizeof *s->spin_tail);
     double *block = malloc(6 * n * sizeof *block);
@@ -327,6 +339,36 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
     double *T_tr = block + 3 * n, *T_rot = block + 4 * n;
     memcpy(T_tr, s->T_tr, n * sizeof *T_tr);
     memcpy(T_rot, s->T_rot, n * sizeof *T_rot);
+    /* first the mixture of Maxwellians (superstat.h, docs/theory.md 6.9):
+     * where it has a root it is the state; where not, the cumulant theory */
+    {
+        gm_superstat_result sr;
+        gm_error why_ss;
+        int ss = gm_superstat_hcs(s->mix, s->deadline, *xi, T_tr, T_rot, block, block + n,
+                                  block + 2 * n, &sr, &why_ss);
+        if (ss == GM_ENOMEM || ss == GM_EBUDGET) {
+            free(block);
+            if (err != NULL)
+                *err = why_ss;
+            return ss;
+        }
+        if (ss == GM_OK) {
+            for (size_t k = 0; k < n; k++)
+                block[5 * n + k] = NAN; /* no orientation in this state */
+            memcpy(s->T_tr, T_tr, n * sizeof *T_tr);
+            memcpy(s->T_rot, T_rot, n * sizeof *T_rot);
+            s->a20 = block;
+            s->a02 = block + n;
+            s->a11 = block + 2 * n;
+            s->orientation = block + 5 * n;
+            s->superstat = 1;
+            memcpy(s->superstat_param, sr.param, sizeof s->superstat_param);
+            *xi = sr.cooling_rate;
+            return GM_OK;
+        }
+        memcpy(T_tr, s->T_tr, n * sizeof *T_tr);
+        memcpy(T_rot, s->T_rot, n * sizeof *T_rot);
+    }
     gm_cumulants_result cr;
     gm_error why;
     double *b = block + 5 * n;
@@ -503,6 +545,12 @@ static int solve_hcs(gm_scene *s, gm_error *err)
         s->cooling_rate_rot[k] = mix->rotates[k] ? xi : NAN;
     }
     transport_at_start(s);
+    /* the HCS as a mixture of Maxwellians: the drag of the same reference
+     * state (superstat.h), the cooling term at its own rate */
+    for (size_t k = 0; s->superstat && k < n; k++) {
+        s->tau_v[k] = 1.0 / (gm_superstat_drag(mix, k, s->superstat_param) - 0.5 * xi);
+        s->D[k] = s->T_tr[k] * s->tau_v[k] / mix->mass[k];
+    }
     /* the extended model's memory: the share f_par along the spin, the rest
      * across it (tau_par, tau_perp; extended.h) */
     double *tau_par = NULL, *tau_perp = NULL, *f_par = NULL;
@@ -631,6 +679,7 @@ static double extended_factor(void *ctx, size_t k, const double *T_tr, const dou
     const memory_ctx *c = ctx;
     ext_memory em;
     extended_species(c->mix, k, T_tr, T_rot, c->mix->rotates[k] ? xi_rot[k] : NAN, tau_v[k], 0.0, 0,
+                     NULL,
                      &em);
     return em.ratio * (c->part == MEMORY_PAR ? em.par : c->part == MEMORY_PERP ? em.perp : 1.0);
 }
@@ -713,6 +762,7 @@ static int solve_given(gm_scene *s, gm_error *err)
         for (size_t k = 0; k < n; k++) {
             ext_memory em;
             extended_species(mix, k, s->T_tr, s->T_rot, s->cooling_rate_rot[k], s->tau_v[k], 0.0, 1,
+                             NULL,
                              &em);
             extended_warnings(s, k, &em);
             s->tau_v[k] *= em.ratio;

@@ -22,6 +22,7 @@
 #include "integrator.h"
 #include "mixture.h"
 #include "status.h"
+#include "superstat.h"
 
 typedef enum { GM_START_HCS = 0, GM_START_GIVEN = 1 } gm_start;
 
@@ -79,6 +80,10 @@ typedef struct gm_scene {
      * tail (spin_tail.h; NAN without rotation, INFINITY without cooling);
      * NULL otherwise */
     double *spin_tail;
+    /* 1 when the extended HCS is the mixture of Maxwellians (superstat.h),
+     * 0 otherwise (the cumulant theory, or the paper's temperatures) */
+    int superstat;
+    double superstat_param[GM_SUPERSTAT_MAX_SPECIES][5]; /* its parameters (superstat.h) */
     double tau0; /* 2/xi(0); NAN without cooling or for a given start */
 
     /* ---- output series, row-major [k * n_times + j]; NULL unless wanted --- */

@@ -2,6 +2,8 @@
  * their polynomial form, the balances over the components, their solve. */
 #include "superstat.h"
 
+#include "extended.h"
+
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_linalg.h>
@@ -556,4 +558,56 @@ done:
     free(x);
     free(sys);
     return status;
+}
+
+double gm_superstat_drag(const gm_mixture *mix, size_t k,
+                         const double param[GM_SUPERSTAT_MAX_SPECIES][5])
+{
+    double z[K], w[K];
+    if (hermite_rule(z, w) != GM_OK)
+        return NAN;
+    size_t n = mix->n;
+    double Tk[K], mean = 0.0;
+    for (size_t a = 0; a < K; a++) {
+        Tk[a] = exp(param[k][0] + param[k][1] * z[a]);
+        mean += w[a] * Tk[a];
+    }
+    double nu = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        size_t p = k * n + i;
+        double q = mix->q_red[p];
+        double bracket = 1.0 + mix->eps[p] + q * (1.0 + mix->beta[p]) / (1.0 + q);
+        double A = mix->m_red[p] / mix->mass[k] * mix->nu_coef[p] * bracket;
+        double avg = 0.0;
+        for (size_t a = 0; a < K; a++)
+            for (size_t d = 0; d < K; d++) {
+                double Ti = exp(param[i][0] + param[i][1] * z[d]);
+                avg += w[a] * w[d] * Tk[a] * sqrt(Tk[a] / mix->mass[k] + Ti / mix->mass[i]);
+            }
+        nu += A * avg / mean;
+    }
+    return nu;
+}
+
+double gm_superstat_dephased(const gm_mixture *mix, size_t k,
+                             const double param[GM_SUPERSTAT_MAX_SPECIES][5], double S,
+                             double kappa)
+{
+    double z[K], w[K];
+    if (hermite_rule(z, w) != GM_OK)
+        return NAN;
+    double inertia = 0.25 * mix->inertia[k] * mix->mass[k] * mix->diameter[k] * mix->diameter[k];
+    const double *p = param[k];
+    double r = p[4], r_c = sqrt(1.0 - r * r);
+    double num = 0.0, den = 0.0;
+    for (size_t a = 0; a < K; a++)
+        for (size_t b = 0; b < K; b++) {
+            double wt = w[a] * w[b];
+            double theta_v = exp(p[0] + p[1] * z[a]);
+            double theta_w = exp(p[2] + p[3] * (r * z[a] + r_c * z[b]));
+            double omega0 = sqrt(2.0 * theta_w / inertia);
+            num += wt * theta_v * gm_precession_dephased(S / (kappa * omega0));
+            den += wt * theta_v;
+        }
+    return num / den;
 }

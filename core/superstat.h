@@ -85,4 +85,31 @@ int gm_superstat_hcs(const gm_mixture *mix, double deadline, double zeta_start, 
                      double *T_rot, double *a20, double *a02, double *a11, gm_superstat_result *res,
                      gm_error *err);
 
+/* The adiabatic drag rate of species k in the state param (res->param of
+ * gm_superstat_hcs): the first Sonine projection of self-diffusion with the
+ * mixture of Maxwellians as the reference state, both for the particle and
+ * its partners,
+ *
+ *   nu_k = sum_i A_ki <theta_c sqrt(theta_c/m_k + theta_d/m_i)> / <theta_c>
+ *
+ * (c over species k's components, d over species i's, A_ki the paper's
+ * prefactor of the adiabatic drag of the pair, transport.h); for one
+ * Maxwellian it is the paper's.  1/tau_v = nu_k - zeta/2 in the HCS. */
+double gm_superstat_drag(const gm_mixture *mix, size_t k,
+                         const double param[GM_SUPERSTAT_MAX_SPECIES][5]);
+
+/* The precession's dephased fraction of rotating species k in the state
+ * param, averaged over the state's own joint distribution: each component
+ * (theta_v, theta_w) precesses at kappa |w| with |w| Maxwellian at theta_w,
+ * its velocity correlation weighted by theta_v,
+ *
+ *   p = sum_c w_c theta_v,c p(S / (kappa omega0_c)) / sum_c w_c theta_v,c,
+ *
+ * omega0_c = sqrt(2 theta_w,c / I_k), p() = gm_precession_dephased (S =
+ * gamma + gamma_w, kappa as in extended.h).  For one Maxwellian it is the
+ * served p. */
+double gm_superstat_dephased(const gm_mixture *mix, size_t k,
+                             const double param[GM_SUPERSTAT_MAX_SPECIES][5], double S,
+                             double kappa);
+
 #endif

@@ -30,7 +30,11 @@ import sys
 MODELS = ("paper", "extended")
 QUANTITIES = ("temperatures", "D", "msd")
 GROUPS = ("eps", "beta", "ln_mass_ratio", "ln_size_ratio", "inertia", "packing_fraction",
-          "number_fraction", "spin_precession", "ln_temperature_ratio")
+          "number_fraction", "spin_precession", "ln_temperature_ratio", "mixture_of_maxwellians")
+# The last group belongs to the extended model alone (calibration.h): 1 where
+# its HCS is the mixture of Maxwellians.  The paper model's answers do not
+# carry it and its kernel does not use it.
+PAPER_GROUPS = len(GROUPS) - 1
 
 
 def granmix(bin_dir, endpoint, request):
@@ -100,7 +104,7 @@ def deviations(bin_dir, rec, model):
                s["msd"][last] / m_th - 1)
         groups = th["meta"]["model"]["species"][k]["groups"]
         estimate = th["meta"]["model"]["species"][k]
-        out.append({"groups": [groups[g] for g in GROUPS],
+        out.append({"groups": [groups.get(g) for g in GROUPS],
                     "temperatures": temps, "D": D, "msd": msd,
                     "estimate": {q: estimate[q] for q in QUANTITIES},
                     "density": rec["request"]["species"][k]["density"]})
@@ -116,8 +120,10 @@ def collect(bin_dir, path):
             continue
         per_model = {m: deviations(bin_dir, rec, m) for m in MODELS}
         for k in range(len(rec["species"])):
+            groups = per_model["paper"][k]["groups"][:PAPER_GROUPS] + \
+                per_model["extended"][k]["groups"][PAPER_GROUPS:]
             rows.append({"id": rec["id"], "species": k,
-                         "groups": per_model["paper"][k]["groups"],
+                         "groups": groups,
                          "density": per_model["paper"][k]["density"],
                          "dev": {m: {q: per_model[m][k][q] for q in QUANTITIES}
                                  for m in MODELS},
@@ -181,7 +187,8 @@ def build_table(rows, table_path, warmup):
     bandwidth, loo = {}, {}
     for m in MODELS:
         Y = [[log_dev(r["dev"][m][q]) for q in QUANTITIES] for r in rows]
-        best = min((kernel_loo(X, Y, h), h) for h in (0.2, 0.3, 0.4, 0.55, 0.75, 1.0))
+        Xm = X if m == "extended" else [x[:PAPER_GROUPS] for x in X]
+        best = min((kernel_loo(Xm, Y, h), h) for h in (0.2, 0.3, 0.4, 0.55, 0.75, 1.0))
         bandwidth[m] = best[1]
         loo[m] = math.sqrt(best[0])
         print("calibration: %-8s %d rows, bandwidth %.2f, leave-one-out rms of ln(|dev| + "
