@@ -113,7 +113,8 @@ static const char *const gm_group_names[GM_CAL_GROUPS] = {"eps",
                                                           "number_fraction",
                                                           "spin_precession",
                                                           "ln_temperature_ratio",
-                                                          "mixture_of_maxwellians"};
+                                                          "mixture_of_maxwellians",
+                                                          "hcs_correction"};
 
 static void gm_put_estimate(gm_buf *b, const char *key, double value, double uncertainty, int first)
 {
@@ -136,6 +137,7 @@ static void gm_model_estimates(const gm_scene *s, gm_cal_estimate *est, double *
 {
     for (size_t k = 0; k < s->mix->n; k++) {
         gm_calibration_groups(s->mix, k, s->T_tr, s->T_rot, s->superstat,
+                              s->hcs_shift != NULL ? s->hcs_shift[k] : 0.0,
                               groups + k * GM_CAL_GROUPS);
         gm_calibration_estimate((int)s->model, groups + k * GM_CAL_GROUPS, &est[k]);
     }

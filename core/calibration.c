@@ -8,7 +8,7 @@
 #include "transport.h"
 
 void gm_calibration_groups(const gm_mixture *mix, size_t k, const double *T_tr, const double *T_rot,
-                           int superstat, double groups[GM_CAL_GROUPS])
+                           int superstat, double hcs_shift, double groups[GM_CAL_GROUPS])
 {
     size_t n = mix->n;
     double w_sum = 0, eps = 0, beta = 0, lm = 0, ls = 0, lT = 0;
@@ -39,6 +39,7 @@ void gm_calibration_groups(const gm_mixture *mix, size_t k, const double *T_tr, 
     groups[7] = log1p(pr.kappa * pr.omega0 * tau_v);
     groups[8] = lT / w_sum;
     groups[9] = superstat ? 1.0 : 0.0;
+    groups[10] = log(1e-3 + hcs_shift);
 }
 
 size_t gm_calibration_rows(void) { return gm_cal_table_rows; }

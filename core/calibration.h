@@ -33,8 +33,11 @@
  *   8 ln T      collision-weighted mean ln(T_k / T_i) (HCS temperatures)
  *   9 closure   1 where the extended model's HCS is the mixture of
  *               Maxwellians (superstat.h), 0 otherwise; the extended model's
- *               estimate only (the paper's never has it, and ignores it) */
-#define GM_CAL_GROUPS 10
+ *               estimate only (the paper's never has it, and ignores it)
+ *  10 shift     ln(1e-3 + the extended HCS's correction to the paper's,
+ *               scene.h hcs_shift); the extended model's estimate only:
+ *               its temperature error grows with how far it moves */
+#define GM_CAL_GROUPS 11
 /* The groups the paper model's estimate uses: all but the closure. */
 #define GM_CAL_GROUPS_PAPER 9
 
@@ -48,7 +51,7 @@ enum { GM_CAL_TEMPERATURES = 0, GM_CAL_D = 1, GM_CAL_MSD = 2, GM_CAL_QUANTITIES 
 /* The groups of species k at the HCS temperatures T_tr, T_rot (T_rot as in
  * cooling.h). */
 void gm_calibration_groups(const gm_mixture *mix, size_t k, const double *T_tr, const double *T_rot,
-                           int superstat, double groups[GM_CAL_GROUPS]);
+                           int superstat, double hcs_shift, double groups[GM_CAL_GROUPS]);
 
 typedef struct gm_cal_estimate {
     double value[GM_CAL_QUANTITIES];       /* expected |sim / model - 1| */

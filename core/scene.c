@@ -93,6 +93,7 @@ void gm_scene_free(gm_scene *s)
     free_series(s);
     free(s->a20);
     free(s->spin_tail);
+    free(s->hcs_shift);
     gm_mixture_free(s->mix);
     free(s->T_tr0);
     free(s);
@@ -516,6 +517,26 @@ static int msd_rows_hcs(gm_scene *s, double tau0, const double *tau_par, const d
     return GM_OK;
 }
 
+/* How far the extended HCS moves from the paper's (scene.h hcs_shift): the
+ * largest change of the logarithms the temperature answers are judged on.
+ * Writes the first n entries of s->hcs_shift (the rest held the paper's). */
+static void hcs_shift(gm_scene *s, const double *T_tr_p, const double *T_rot_p, double xi_paper,
+                      double xi)
+{
+    const gm_mixture *mix = s->mix;
+    double d_xi = xi_paper > 0 && xi > 0 ? fabs(log(xi / xi_paper)) : 0.0;
+    for (size_t k = 0; k < mix->n; k++) {
+        double d = d_xi;
+        double d_ratio = fabs(log(s->T_tr[k] / s->T_tr[0]) - log(T_tr_p[k] / T_tr_p[0]));
+        d = d_ratio > d ? d_ratio : d;
+        if (mix->rotates[k]) {
+            double d_rot = fabs(log(s->T_rot[k] / s->T_tr[k]) - log(T_rot_p[k] / T_tr_p[k]));
+            d = d_rot > d ? d_rot : d;
+        }
+        s->hcs_shift[k] = d;
+    }
+}
+
 /* The HCS path: Haff's law and the closed-form MSD; no ODE. */
 static int solve_hcs(gm_scene *s, gm_error *err)
 {
@@ -533,10 +554,21 @@ static int solve_hcs(gm_scene *s, gm_error *err)
         return status;
 
     double xi = res.cooling_rate;
+    free(s->hcs_shift);
+    s->hcs_shift = NULL;
     if (s->model == GM_MODEL_EXTENDED) {
+        s->hcs_shift = malloc(3 * n * sizeof *s->hcs_shift);
+        if (s->hcs_shift == NULL)
+            return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the HCS solver");
+        /* the paper's HCS, kept to measure how far the extended one moves */
+        double *T_tr_p = s->hcs_shift + n, *T_rot_p = s->hcs_shift + 2 * n;
+        memcpy(T_tr_p, s->T_tr, n * sizeof *T_tr_p);
+        memcpy(T_rot_p, s->T_rot, n * sizeof *T_rot_p);
+        double xi_paper = xi;
         status = nonmaxwellian_hcs(s, &xi, err);
         if (status != GM_OK)
             return status;
+        hcs_shift(s, T_tr_p, T_rot_p, xi_paper, xi);
     }
     s->cooling_rate = xi;
     s->tau0 = xi > 0 ? 2.0 / xi : INFINITY;

@@ -83,6 +83,10 @@ typedef struct gm_scene {
     /* 1 when the extended HCS is the mixture of Maxwellians (superstat.h),
      * 0 otherwise (the cumulant theory, or the paper's temperatures) */
     int superstat;
+    /* the extended HCS's own correction to the paper's, per species: the
+     * largest change of ln(T_tr/T_tr[0]), ln(T_rot/T_tr) and ln(zeta);
+     * a calibration group (calibration.h).  NULL unless the extended HCS */
+    double *hcs_shift;
     double superstat_param[GM_SUPERSTAT_MAX_SPECIES][5]; /* its parameters (superstat.h) */
     double tau0; /* 2/xi(0); NAN without cooling or for a given start */
 

@@ -30,11 +30,13 @@ import sys
 MODELS = ("paper", "extended")
 QUANTITIES = ("temperatures", "D", "msd")
 GROUPS = ("eps", "beta", "ln_mass_ratio", "ln_size_ratio", "inertia", "packing_fraction",
-          "number_fraction", "spin_precession", "ln_temperature_ratio", "mixture_of_maxwellians")
-# The last group belongs to the extended model alone (calibration.h): 1 where
-# its HCS is the mixture of Maxwellians.  The paper model's answers do not
-# carry it and its kernel does not use it.
-PAPER_GROUPS = len(GROUPS) - 1
+          "number_fraction", "spin_precession", "ln_temperature_ratio", "mixture_of_maxwellians",
+          "hcs_correction")
+# The last two groups belong to the extended model alone (calibration.h):
+# 1 where its HCS is the mixture of Maxwellians, and how far its HCS moves
+# from the paper's.  The paper model's answers do not carry them and its
+# kernel does not use them.
+PAPER_GROUPS = len(GROUPS) - 2
 
 
 def granmix(bin_dir, endpoint, request):
