@@ -1,6 +1,6 @@
 /* granmix: the calculator on the command line.
  *
- *   granmix [--csv] ENDPOINT [FILE]
+ *   granmix [--csv] [--compute-seconds S] ENDPOINT [FILE]
  *   granmix [--csv | --ndjson] sweep [--shard K/N] [FILE]
  *   granmix merge SHARD...
  *   granmix [--threads N] simulate [FILE]
@@ -40,7 +40,7 @@ enum { GM_EXIT_OK = 0, GM_EXIT_PROBLEM = 1, GM_EXIT_USAGE = 2 };
 
 static void gm_usage(FILE *out)
 {
-    fputs("usage: granmix [--csv] ENDPOINT [FILE]\n"
+    fputs("usage: granmix [--csv] [--compute-seconds S] ENDPOINT [FILE]\n"
           "       granmix [--csv | --ndjson] sweep [--shard K/N] [FILE]\n"
           "       granmix merge SHARD...\n"
           "       granmix [--threads N] simulate [FILE]\n"
@@ -73,6 +73,9 @@ static void gm_usage(FILE *out)
           "                Accept: application/x-ndjson)\n"
           "  --threads N   simulations only: N threads (default: one per processor);\n"
           "                the numbers do not depend on it\n"
+          "  --compute-seconds S  the compute budget of the request (default 10,\n"
+          "                as granmixd's --compute-seconds); past it the answer is\n"
+          "                the budget-exceeded problem\n"
           "  --shard K/N   sweep only: compute shard K of N (the K-th of N equal runs\n"
           "                of the grid's points) for `granmix merge`\n"
           "  merge SHARD...  joins the N shard files of one sweep (any order) into\n"
@@ -305,6 +308,14 @@ int main(int argc, char **argv)
             if (end == NULL || *end != '\0' || t < 1 || t > 1024)
                 return gm_usage_error("--threads needs a count in [1, 1024]", "", "");
             opts.simulate_threads = (size_t)t;
+            i++;
+        } else if (!options_done && strcmp(a, "--compute-seconds") == 0) {
+            char *end = NULL;
+            double sec = i + 1 < argc ? strtod(argv[i + 1], &end) : 0;
+            if (end == NULL || end == argv[i + 1] || *end != '\0' || !(sec >= 1e-3 && sec <= 3600))
+                return gm_usage_error("--compute-seconds needs seconds in [0.001, 3600] (got '",
+                                      i + 1 < argc ? argv[i + 1] : "", "')");
+            opts.compute_seconds = sec;
             i++;
         } else if (!options_done && a[0] == '-' && a[1] != '\0') {
             return gm_usage_error("unknown option '", a, "'");

@@ -40,8 +40,11 @@ PAPER_GROUPS = len(GROUPS) - 2
 
 
 def granmix(bin_dir, endpoint, request):
-    p = subprocess.run([os.path.join(bin_dir, "granmix"), endpoint], input=json.dumps(request),
-                       capture_output=True, text=True)
+    # GM_COMPUTE_SECONDS: a longer budget than the command's 10 s, for slow
+    # builds (the sanitizer suite runs this on an instrumented binary)
+    budget = os.environ.get("GM_COMPUTE_SECONDS")
+    cmd = [os.path.join(bin_dir, "granmix")] + (["--compute-seconds", budget] if budget else [])
+    p = subprocess.run(cmd + [endpoint], input=json.dumps(request), capture_output=True, text=True)
     if p.returncode != 0:
         raise RuntimeError("granmix %s: %s" % (endpoint, p.stdout[:300]))
     return json.loads(p.stdout)

@@ -26,7 +26,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from tally import Tally, granmix  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from extended_ref import (extended_taus, msd_hcs, pair_consts, pair_tables,  # noqa: E402
+from extended_ref import (closure_tau_v, extended_taus, msd_hcs, pair_consts, pair_tables,  # noqa: E402
                           sonine2_factor)
 
 BIN = os.path.join(sys.argv[1] if len(sys.argv) > 1 else "bin", "granmix")
@@ -57,10 +57,16 @@ def paper_tau_v(req, sk):
     return out
 
 
+def closure_served(ex):
+    """Whether the answer's HCS is the mixture of Maxwellians (its groups say)."""
+    return any(s["groups"].get("mixture_of_maxwellians") == 1 for s in ex["meta"]["model"]["species"])
+
+
 def memory_basis(req, ex):
     """The extended answer's temperatures and cooling rate with the paper's
-    tau_v at them: what the extended memory is built on."""
-    taus = paper_tau_v(req, ex["species"])
+    tau_v at them (or, where the HCS is the mixture of Maxwellians, the drag
+    of that state): what the extended memory is built on."""
+    taus = closure_tau_v(req, ex) if closure_served(ex) else paper_tau_v(req, ex["species"])
     return {"cooling_rate": ex["cooling_rate"], "tau0": ex["tau0"],
             "species": [dict(s, tau_v=t) for s, t in zip(ex["species"], taus, strict=True)]}
 
@@ -95,6 +101,7 @@ SAME = {
                          "restitution": {"normal": 0.8, "tangential": 0.5}},
 }
 
+paths = set()
 for name, base in CASES.items():
     req = dict(base)
     req["times"] = TIMES
@@ -108,7 +115,8 @@ for name, base in CASES.items():
     check("%s: the extended answer has one cooling rate (its own HCS, check_hcs.py)" % name,
           rc2 == 0 and all(x["cooling_rate_tr"] == ex["cooling_rate"] for x in ex["species"]))
     th = memory_basis(req, ex)
-    want = extended_taus(req, th)
+    paths.add(closure_served(ex))
+    want = extended_taus(req, th, closure=ex if closure_served(ex) else None)
     worst = 0.0
     for k, (tau, tp, tq) in enumerate(want):
         f2 = sonine2_factor(req, th, k)
@@ -124,6 +132,9 @@ for name, base in CASES.items():
     pa = json.loads(out0)
     changed = any(abs(a["D"] / b["D"] - 1) > 1e-6 for a, b in zip(pa["species"], ex["species"]))
     check("%s: the extended D differs from the paper's (rough, spinning)" % name, changed)
+
+check("the cases reach both HCS states of the extended model (the mixture of Maxwellians and "
+      "the cumulant theory)", paths == {True, False}, str(paths))
 
 for name, base in SAME.items():
     req = dict(base)

@@ -33,6 +33,9 @@ import sys
 import mpmath
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from extended_ref import closure_params  # noqa: E402
+
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "lib"))
 from tally import Tally, granmix  # noqa: E402
 
@@ -90,11 +93,11 @@ def mixture(req):
     return n, m, sig, dens, q, eps, beta, phi, s2
 
 
-def group_moments(nodes, weights, Qfun):
-    """E[prod Q_j^n_j] over the nodes for every n in DOWN."""
+def group_moments(nodes, weights, Qfun, down=None):
+    """E[prod Q_j^n_j] over the nodes for every n in down (DOWN)."""
     Q = Qfun(nodes)  # (6, N)
     out = {}
-    for n in DOWN:
+    for n in DOWN if down is None else down:
         out[n] = float(np.sum(weights * np.prod([Q[j] ** n[j] for j in range(6)], axis=0)))
     return out
 
@@ -105,9 +108,13 @@ def grid(*axes):
     return [p.reshape(-1) for p in pts], np.prod([w.reshape(-1) for w in wts], axis=0)
 
 
-def pair_moments(req, ans, k, i):
+def pair_moments(req, ans, k, i, temps=None, needed=None, down=None):
     """n_i sigma^2 g2 int de <Theta(g.e)(g.e) Q^n> for every n: the six
-    quadratic forms (x1, y1, x2, y2, x1', y1')."""
+    quadratic forms (x1, y1, x2, y2, x1', y1').  temps: (T_tr, T_rot) of
+    particle 1 and of particle 2 instead of the answer's (Maxwellians at
+    any temperatures, e.g. two components of a mixture of Maxwellians);
+    needed, down: the exponents wanted (NEEDED, DOWN by default)."""
+    needed = NEEDED if needed is None else needed
     n, m, sig, dens, q, eps, beta, phi, s2 = mixture(req)
     sp = ans["species"]
     mki = m[k] * m[i] / (m[k] + m[i])
@@ -117,11 +124,13 @@ def pair_moments(req, ans, k, i):
     ski = (sig[k] + sig[i]) / 2
     g2 = 1 / (1 - phi) + sig[k] * sig[i] * math.pi * s2 / (4 * ski * (1 - phi) ** 2)
     pre = dens[i] * ski ** 2 * g2 * 4 * math.pi
-    thk, thi = sp[k]["T_tr"] / m[k], sp[i]["T_tr"] / m[i]
-    rk = sp[k]["T_rot"] is not None and q[k] > 0
-    ri = sp[i]["T_rot"] is not None and q[i] > 0
-    sk = sp[k]["T_rot"] / (q[k] * m[k]) if rk else 0.0
-    si = sp[i]["T_rot"] / (q[i] * m[i]) if ri else 0.0
+    Tk, Rk, Ti, Ri = temps if temps is not None else (
+        sp[k]["T_tr"], sp[k]["T_rot"], sp[i]["T_tr"], sp[i]["T_rot"])
+    thk, thi = Tk / m[k], Ti / m[i]
+    rk = Rk is not None and q[k] > 0
+    ri = Ri is not None and q[i] > 0
+    sk = Rk / (q[k] * m[k]) if rk else 0.0
+    si = Ri / (q[i] * m[i]) if ri else 0.0
     a, b = alpha / m[k], eta / m[k]
     c = eta / (q[k] * m[k]) if rk else 0.0
 
@@ -153,13 +162,13 @@ def pair_moments(req, ans, k, i):
 
     g = (GX, GW)
     pts, wts = grid(g, g, g, g)
-    Mx = group_moments(pts, wts, tangential(+1.0))
-    My = group_moments(pts, wts, tangential(-1.0))
+    Mx = group_moments(pts, wts, tangential(+1.0), down)
+    My = group_moments(pts, wts, tangential(-1.0), down)
     ptz, wtz = grid((TX, TW), g, g, g)
-    Mz = group_moments(ptz, wtz * math.sqrt(thk + thi), normal)
+    Mz = group_moments(ptz, wtz * math.sqrt(thk + thi), normal, down)
     _ = b
     M = {}
-    for nn in NEEDED:
+    for nn in needed:
         tot = 0.0
         for na in itertools.product(*[range(x + 1) for x in nn]):
             rest = tuple(x - y for x, y in zip(nn, na, strict=True))
@@ -252,6 +261,66 @@ def residuals(req, ans):
     return worst
 
 
+# the mixture of Maxwellians (docs/theory.md 6.9): only the Maxwellian
+# productions of the five moments are needed, at every pair of components
+C_NEEDED = sorted({e for psi in PSI.values() for e in psi})
+C_DOWN = sorted({d for e in C_NEEDED for d in itertools.product(*[range(x + 1) for x in e])})
+
+
+def components(s, rotates):
+    """(weight, theta_v, theta_w) of a species of a mixture-of-Maxwellians
+    answer: its 5 x 5 rule (5 without rotation), the parameters read back
+    from the answer (extended_ref.closure_params)."""
+    m1, s1, m2, s2, r = closure_params(s)
+    z, w = np.polynomial.hermite_e.hermegauss(5)
+    w = w / w.sum()
+    if not rotates:
+        return [(w[a], math.exp(m1 + s1 * z[a]), None) for a in range(5)]
+    rc = math.sqrt(1 - r * r)
+    return [(w[a] * w[b], math.exp(m1 + s1 * z[a]), math.exp(m2 + s2 * (r * z[a] + rc * z[b])))
+            for a in range(5) for b in range(5)]
+
+
+def closure_residuals(req, ans):
+    """Largest |balance residual| / (xi <psi>) of a mixture-of-Maxwellians
+    answer: for every species the productions of <E>, <E_w>, <E^2>, <E_w^2>
+    and <E E_w> (E = m v^2/2, E_w = I w^2/2), summed over every pair of
+    components of it and of each partner, against -d xi <psi> (d: the
+    degree in the energies), the moments of the mixture itself."""
+    n = len(req["species"])
+    sp_ = ans["species"]
+    xi = ans["cooling_rate"]
+    rot = [s["T_rot"] is not None and req["species"][k].get("inertia", 0.4) > 0
+           for k, s in enumerate(sp_)]
+    comps = [components(s, rot[k]) for k, s in enumerate(sp_)]
+    worst = 0.0
+    for k in range(n):
+        G = dict.fromkeys(PSI, 0.0)
+        for i in range(n):
+            for wc, tc, rc in comps[k]:
+                for wd, td, rd in comps[i]:
+                    M, _, _ = pair_moments(req, ans, k, i, (tc, rc, td, rd), C_NEEDED, C_DOWN)
+                    scale = {"x": tc, "xx": tc * tc}
+                    if rot[k]:
+                        scale.update(y=rc, yy=rc * rc, xy=tc * rc)
+                    for name, f in scale.items():
+                        G[name] += wc * wd * f * poly_expect(M, PSI[name])
+        mom = {"x": sum(w * 1.5 * t for w, t, _ in comps[k]),
+               "xx": sum(w * 3.75 * t * t for w, t, _ in comps[k])}
+        if rot[k]:
+            mom.update(y=sum(w * 1.5 * r for w, _, r in comps[k]),
+                       yy=sum(w * 3.75 * r * r for w, _, r in comps[k]),
+                       xy=sum(w * 2.25 * t * r for w, t, r in comps[k]))
+        for name, v in mom.items():
+            d = 1 if name in ("x", "y") else 2
+            worst = max(worst, abs(G[name] + d * xi * v) / (xi * v))
+    return worst
+
+
+def closure_served(ans):
+    return any(s["groups"].get("mixture_of_maxwellians") == 1 for s in ans["meta"]["model"]["species"])
+
+
 def sp(name, m, s, n, **kw):
     d = {"name": name, "mass": m, "diameter": s, "density": n}
     d.update(kw)
@@ -269,8 +338,16 @@ CASES = {
                                     "restitution": {"normal": 0.8, "tangential": 0.5}},
     "one species eps 0.5 beta 0.5 (a02 = 0.32)": {"species": [sp("g", 1, 1, 0.01)],
                                                   "restitution": {"normal": 0.5, "tangential": 0.5}},
+    "Fig. 1 (the cumulant theory's branch folds)": {
+        "species": [sp("m1", 1, 1, 0.001), sp("m100", 100, 100 ** (1 / 3), 0.001),
+                    sp("m500", 500, 500 ** (1 / 3), 0.001)],
+        "restitution": {"normal": 0.5, "tangential": 0.5}},
 }
 
+# Where the mixture of Maxwellians has a root it is the extended HCS
+# (docs/theory.md 6.9), the cumulant theory elsewhere: each answer is
+# checked against the balances of the state it says it is (its groups).
+paths = set()
 for name, req in CASES.items():
     rc, out = run("temperatures", dict(req, model="extended"))
     ans = json.loads(out)
@@ -278,9 +355,16 @@ for name, req in CASES.items():
     check("%s: the extended answer carries its cumulants" % name, ok)
     if not ok:
         continue
-    w = residuals(req, ans)
-    check("%s: the answer solves the balances of the second and fourth moments (worst %.1e)"
-          % (name, w), w < 1e-8, "%.3g" % w)
+    served = closure_served(ans)
+    paths.add(served)
+    if served:
+        w = closure_residuals(req, ans)
+        check("%s: the answer solves the mixture of Maxwellians' balances of <E>, <E_w>, <E^2>, "
+              "<E_w^2>, <E E_w> (worst %.1e)" % (name, w), w < 1e-8, "%.3g" % w)
+    else:
+        w = residuals(req, ans)
+        check("%s: the answer solves the balances of the second and fourth moments (worst %.1e)"
+              % (name, w), w < 1e-8, "%.3g" % w)
     rc, out = run("temperatures", req)
     pa = json.loads(out)
     moved = any(abs(a["T_tr"] / b["T_tr"] - 1) > 1e-4 for a, b in
@@ -289,10 +373,12 @@ for name, req in CASES.items():
         for a, b in zip(pa["species"], ans["species"], strict=True))
     check("%s: the non-Maxwellian temperatures differ from the paper's" % name, moved)
 
-# out of the theory's range: the paper's temperatures, a warning, no cumulants
+check("the cases reach both states (the mixture of Maxwellians, the cumulant theory)",
+      paths == {True, False}, str(paths))
+
+# out of both theories' range: the paper's temperatures, a warning, no cumulants
 FIG = [sp("m1", 1, 1, 0.001), sp("m100", 100, 100 ** (1 / 3), 0.001), sp("m500", 500, 500 ** (1 / 3), 0.001)]
 OUT = {
-    "Fig. 1 (no solution: the branch folds)": {"species": FIG, "restitution": {"normal": 0.5, "tangential": 0.5}},
     "Fig. 2 at beta -0.5 (no solution)": {"species": FIG, "restitution": {"normal": 0.5, "tangential": -0.5}},
     "nearly smooth, beta -0.9 (no solution)": {"species": [sp("g", 1, 1, 0.01)],
                                                "restitution": {"normal": 0.9, "tangential": -0.9}},
@@ -323,6 +409,7 @@ check("heavy rough tracer: every species warning names it 'species \"tr\"'",
 # one component of smooth spheres: the balance of <c^4> is a quadratic in a2
 # whose coefficients are the integrals above; its root nearest 0 is the
 # answer's, and it is the first-Sonine value up to O(a2^2)
+smooth_paths = set()
 for eps in (0.3, 0.6, 0.9):
     req = {"species": [sp("g", 1, 1, 0.01)], "restitution": {"normal": eps, "tangential": -1},
            "model": "extended"}
@@ -332,6 +419,18 @@ for eps in (0.3, 0.6, 0.9):
         check("smooth one component, eps = %g: the answer carries a2" % eps, False, out[:200])
         continue
     a2 = ans["species"][0]["cumulants"]["a20"]
+    lin = 16 * (1 - eps) * (1 - 2 * eps * eps) / (81 - 17 * eps + 30 * eps * eps * (1 - eps))
+    if closure_served(ans):
+        # a spread of temperatures: its two balances, and near the first
+        # Sonine value (the simulation: 0.102 +- 0.003 at eps = 0.3,
+        # docs/theory.md 6.9)
+        w = closure_residuals(dict(req), ans)
+        smooth_paths.add(True)
+        check("smooth one component, eps = %g: a2 = %.10g from the mixture of Maxwellians, its "
+              "balances hold (worst %.1e; first Sonine %.6g)" % (eps, a2, w, lin),
+              w < 1e-8 and abs(a2 - lin) <= 4 * lin * lin + 1e-12)
+        continue
+    smooth_paths.add(False)
     M, _, _ = pair_moments(req, ans, 0, 0)
     jx = [poly_expect(M, pmul(w, PSI["x"])) for w in (ONE, pmul(W1[0], ONE), pmul(W1[0], W2[0]))]
     jxx = [poly_expect(M, pmul(w, PSI["xx"])) for w in (ONE, pmul(W1[0], ONE), pmul(W1[0], W2[0]))]
@@ -343,10 +442,12 @@ for eps in (0.3, 0.6, 0.9):
     poly = [-5 * c2, d2 - 5 * (c1 + c2), d1 - 5 * (c0 + c1), d0 - 5 * c0]
     roots = [r.real for r in np.roots(poly) if abs(r.imag) < 1e-12]
     want = min(roots, key=abs)
-    lin = 16 * (1 - eps) * (1 - 2 * eps * eps) / (81 - 17 * eps + 30 * eps * eps * (1 - eps))
     check("smooth one component, eps = %g: a2 = %.10g, root of the cubic %.10g (first Sonine %.6g)"
           % (eps, a2, want, lin),
           abs(a2 - want) <= 1e-9 * abs(want) and abs(a2 - lin) <= 4 * lin * lin + 1e-12)
+
+check("smooth one component: both states reached (eps 0.3, 0.6 the mixture of Maxwellians, "
+      "0.9 the cumulant theory)", smooth_paths == {True, False}, str(smooth_paths))
 
 # "model": "paper": the numbers of the build before the cumulant theory
 golden = json.load(open(os.path.join(HERE, "paper_numbers.json")))

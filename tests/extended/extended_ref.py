@@ -6,6 +6,7 @@ than core/sonine2.c, the closed-form HCS MSD."""
 import math
 
 import numpy as np
+from scipy.optimize import brentq, root
 
 
 def pair_tables(req):
@@ -41,10 +42,99 @@ def maxwell_dephased(c):
     return tot * h / 3
 
 
-def extended_taus(req, th, xi_rot=None):
+def closure_params(s):
+    """(m1, s1, m2, s2, r) of a species of a mixture-of-Maxwellians answer
+    (docs/theory.md 6.9), read back from its temperatures and cumulants.
+    The ansatz is its 5 x 5 rule (theta_v = e^(m1 + s1 z_a), theta_w =
+    e^(m2 + s2 (r z_a + r' z_b)), r' = (1 - r^2)^(1/2)), so its moments are
+    the rule's: with f(s) = sum_a w_a e^(s z_a), T_tr = e^m1 f(s1),
+    1 + a20 = f(2 s1) / f(s1)^2, T_rot = e^m2 f(s2 r) f(s2 r'),
+    1 + a02 = f(2 s2 r) f(2 s2 r') / (f(s2 r) f(s2 r'))^2 and
+    1 + a11 = f(s1 + s2 r) / (f(s1) f(s2 r)).  Solved here (the closed forms
+    e^(s^2) hold only to the rule's truncation, 2e-3 at the widest spreads)."""
+    z, w = gh_prob(5)
+
+    def f(x):
+        return float(np.sum(w * np.exp(x * z)))
+
+    def spread(a):
+        return brentq(lambda x: f(2 * x) / f(x) ** 2 - 1 - a, 1e-9, 5.0, xtol=1e-15, rtol=1e-15)
+
+    c = s["cumulants"]
+    s1 = spread(c["a20"])
+    m1 = math.log(s["T_tr"] / f(s1))
+    if s["T_rot"] is None or c["a02"] is None:
+        return m1, s1, 0.0, 0.0, 0.0
+
+    def spin(v):
+        s2, r = v
+        rc = math.sqrt(1 - r * r)
+        return [f(2 * s2 * r) * f(2 * s2 * rc) / (f(s2 * r) * f(s2 * rc)) ** 2 - 1 - c["a02"],
+                f(s1 + s2 * r) / (f(s1) * f(s2 * r)) - 1 - c["a11"]]
+
+    s2g = math.sqrt(math.log1p(c["a02"]))
+    sol = root(spin, [s2g, math.log1p(c["a11"]) / (s1 * s2g)], method="hybr", tol=1e-14)
+    s2, r = sol.x
+    if max(abs(x) for x in spin(sol.x)) > 1e-13:
+        raise ValueError("closure_params: the spin spread is not recovered (%s)" % sol.message)
+    m2 = math.log(s["T_rot"] / (f(s2 * r) * f(s2 * math.sqrt(1 - r * r))))
+    return m1, s1, m2, s2, r
+
+
+def closure_tau_v(req, ans):
+    """tau_v of every species when the HCS is the mixture of Maxwellians:
+    the first-Sonine drag with that state as the reference,
+    1/tau_v = sum_i A_ki <T_c (T_c/m_k + T_d/m_i)^(1/2)> / <T_c> - xi/2, the
+    averages over both particles' temperature spreads (5-point rule, as the
+    ansatz is defined), A_ki = (m_ki/m_k) nu0_ki (1 + eps + q(1 + beta)/(1 + q))."""
+    n, m, sig, dens, q, eps, beta, phi, s2 = pair_tables(req)
+    z, w = gh_prob(5)
+    par = [closure_params(s) for s in ans["species"]]
+    out = []
+    for k in range(n):
+        Tk = np.exp(par[k][0] + par[k][1] * z)
+        nu = 0.0
+        for i in range(n):
+            mki = m[k] * m[i] / (m[k] + m[i])
+            qki = 0.0 if q[k] == 0 or q[i] == 0 else q[k] * q[i] * (m[k] + m[i]) / (q[k] * m[k] + q[i] * m[i])
+            ski = (sig[k] + sig[i]) / 2
+            g2 = 1 / (1 - phi) + sig[k] * sig[i] * math.pi * s2 / (4 * ski * (1 - phi) ** 2)
+            if req.get("pair_correlation") == "dilute":
+                g2 = 1.0
+            nu0 = 4 * math.sqrt(2 * math.pi) / 3 * dens[i] * ski ** 2 * g2
+            A = mki / m[k] * nu0 * (1 + eps[k][i] + qki * (1 + beta[k][i]) / (1 + qki))
+            Ti = np.exp(par[i][0] + par[i][1] * z)
+            avg = np.sum(np.outer(w * Tk, w) * np.sqrt(Tk[:, None] / m[k] + Ti[None, :] / m[i]))
+            nu += A * avg / np.sum(w * Tk)
+        out.append(1 / (nu - ans["cooling_rate"] / 2))
+    return out
+
+
+def closure_dephased(req, s, k, c_of_omega0):
+    """The dephased fraction over the mixture of Maxwellians: each component
+    (theta_v, theta_w) precesses at its own |w| (Maxwellian at theta_w), its
+    velocity correlation weighted by theta_v; c_of_omega0(w0) gives the
+    argument of the Maxwellian fraction for a spin scale w0."""
+    n, m, sig, dens, q, eps, beta, phi, s2 = pair_tables(req)
+    m1, s1, m2, sd2, r = closure_params(s)
+    z, w = gh_prob(5)
+    inertia = q[k] * m[k] * sig[k] ** 2 / 4
+    num = den = 0.0
+    for a in range(5):
+        for b in range(5):
+            tv = math.exp(m1 + s1 * z[a])
+            tw = math.exp(m2 + sd2 * (r * z[a] + math.sqrt(1 - r * r) * z[b]))
+            num += w[a] * w[b] * tv * maxwell_dephased(c_of_omega0(math.sqrt(2 * tw / inertia)))
+            den += w[a] * w[b] * tv
+    return num / den
+
+
+def extended_taus(req, th, xi_rot=None, closure=None):
     """tau_v,ext and the two memory times per species from the paper's
     answer th (temperatures, tau_v, cooling rate); xi_rot: each species'
-    rotational cooling rate instead of the common one (a given start)."""
+    rotational cooling rate instead of the common one (a given start);
+    closure: the mixture-of-Maxwellians answer whose state is the HCS (its
+    dephasing averaged over that state, closure_dephased)."""
     n, m, sig, dens, q, eps, beta, phi, s2 = pair_tables(req)
     xi_common = th["cooling_rate"] or 0.0
     out = []
@@ -75,7 +165,10 @@ def extended_taus(req, th, xi_rot=None):
         if b == 0:
             out.append((tau_v, tau_v, tau_v))
             continue
-        p = maxwell_dephased((g + gw) / b)
+        if closure is None:
+            p = maxwell_dephased((g + gw) / b)
+        else:
+            p = closure_dephased(req, closure["species"][k], k, lambda w: (g + gw) / (kappa * w))
         tau = (1 - 2 * p / 3) / (g + 2 * gw * p / 3)
         out.append((tau, tau / (1 - 2 * p / 3), tau * (1 - p) / (1 - 2 * p / 3)))
     return out

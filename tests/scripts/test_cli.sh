@@ -183,5 +183,32 @@ else
     no "csv" "$(head -n 2 "$tmp/out")"
 fi
 
+# --compute-seconds: the request's budget, as granmixd's option
+for bad in x 0 -1 4000 ""; do
+    if run "--compute-seconds '$bad' is refused" 2 "$bin" --compute-seconds "$bad" temperatures \
+        "$cases/one_species.json"; then
+        if grep -q -- "--compute-seconds needs seconds in \[0.001, 3600\]" "$tmp/err"; then
+            ok "--compute-seconds '$bad' is refused with the allowed range"
+        else
+            no "--compute-seconds '$bad' message" "$(head -c 200 "$tmp/err")"
+        fi
+    fi
+done
+"$py" -c 'import json,sys; r=json.load(open(sys.argv[1])); r["model"]="extended"; print(json.dumps(r))' \
+    "$cases/fig1_ternary.json" >"$tmp/fig1_ext.json"
+"$bin" --compute-seconds 0.001 temperatures "$tmp/fig1_ext.json" >"$tmp/out" 2>"$tmp/err"
+rc=$?
+if [ "$rc" -ne 0 ] && grep -q '"/problems/budget-exceeded"' "$tmp/out"; then
+    ok "--compute-seconds 0.001: the extended Fig. 1 answers the budget-exceeded problem (exit $rc)"
+else
+    no "--compute-seconds 0.001" "exit $rc: $(head -c 200 "$tmp/out")"
+fi
+if run "--compute-seconds 60 answers" 0 "$bin" --compute-seconds 60 temperatures "$tmp/fig1_ext.json" &&
+    cmp -s "$tmp/out" <("$bin" temperatures "$tmp/fig1_ext.json"); then
+    ok "--compute-seconds 60: the same bytes as the default budget"
+else
+    no "--compute-seconds 60: the same bytes as the default budget"
+fi
+
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

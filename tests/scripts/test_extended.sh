@@ -11,7 +11,9 @@ py=/usr/bin/python3
 bin="${GM_BIN:-$here/../../bin}"
 total_p=0 total_f=0 st=0
 for check in check.py check_hcs.py given_check.py; do
-    out=$("$py" "$here/../extended/$check" "$bin") || st=1
+    rc=0
+    out=$("$py" "$here/../extended/$check" "$bin") || rc=1
+    [ "$rc" -eq 0 ] || st=1
     printf '%s\n' "$out" | sed '$d'
     last=$(printf '%s\n' "$out" | tail -n 1)
     p=$(printf '%s' "$last" | sed -n 's/^\([0-9]*\) passed, \([0-9]*\) failed$/\1/p')
@@ -19,7 +21,7 @@ for check in check.py check_hcs.py given_check.py; do
     if [ -z "$p" ]; then
         echo "FAIL $check did not finish: $last"
         p=0 f=1
-    elif [ "$st" -ne 0 ] && [ "$f" -eq 0 ]; then
+    elif [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then
         echo "FAIL $check exited non-zero after counting no failure"
         f=1
     fi
