@@ -533,7 +533,8 @@ static void hcs_shift(gm_scene *s, const double *T_tr_p, const double *T_rot_p, 
             double d_rot = fabs(log(s->T_rot[k] / s->T_tr[k]) - log(T_rot_p[k] / T_tr_p[k]));
             d = d_rot > d ? d_rot : d;
         }
-        s->hcs_shift[k] = d;
+        /* a temperature at 0 or overflowing: "moved very far", still a number */
+        s->hcs_shift[k] = isfinite(d) ? d : 1e3;
     }
 }
 
@@ -711,8 +712,7 @@ static double extended_factor(void *ctx, size_t k, const double *T_tr, const dou
     const memory_ctx *c = ctx;
     ext_memory em;
     extended_species(c->mix, k, T_tr, T_rot, c->mix->rotates[k] ? xi_rot[k] : NAN, tau_v[k], 0.0, 0,
-                     NULL,
-                     &em);
+                     NULL, &em);
     return em.ratio * (c->part == MEMORY_PAR ? em.par : c->part == MEMORY_PERP ? em.perp : 1.0);
 }
 
@@ -794,8 +794,7 @@ static int solve_given(gm_scene *s, gm_error *err)
         for (size_t k = 0; k < n; k++) {
             ext_memory em;
             extended_species(mix, k, s->T_tr, s->T_rot, s->cooling_rate_rot[k], s->tau_v[k], 0.0, 1,
-                             NULL,
-                             &em);
+                             NULL, &em);
             extended_warnings(s, k, &em);
             s->tau_v[k] *= em.ratio;
             s->D[k] = s->T_tr[k] * s->tau_v[k] / mix->mass[k];

@@ -433,8 +433,10 @@ def main():
     head.append("## Summary\n")
     head.append("Largest deviation of each kind per case, simulation / model - 1, for the "
                 "paper's model and for the extended model (`\"model\": \"extended\"`, "
-                "docs/theory.md; in the HCS its temperatures are those of the non-Maxwellian "
-                "HCS, section 6, or the paper's where that theory is out of range), and in "
+                "docs/theory.md; in the HCS its temperatures are those of a non-Maxwellian "
+                "HCS: the mixture of Maxwellians of section 6.9 where it has a root (here "
+                "Fig. 1, Fig. 2b), the cumulant theory of section 6.7 where that has one, "
+                "the paper's otherwise), and in "
                 "brackets that "
                 "deviation in units of its statistical error.  No parameter of either model "
                 "is fitted to these simulations.\n")
