@@ -44,6 +44,30 @@ void gm_calibration_groups(const gm_mixture *mix, size_t k, const double *T_tr, 
 
 size_t gm_calibration_rows(void) { return gm_cal_table_rows; }
 
+/* The kernel sums of quantity q over the rows that have it, weighted
+ * relative to the nearest of them (d2s: every row's squared distance). */
+static void nearest_with(int m, int q, const float *d2s, size_t rows, float inv, float reach,
+                         double *sw, double *sy, double *syy, double *n_eff)
+{
+    float d2_min = INFINITY;
+    for (size_t r = 0; r < rows; r++)
+        if (!isnan(gm_cal_table[r].log_dev[m][q]) && d2s[r] < d2_min)
+            d2_min = d2s[r];
+    double w_all = 0, w2_all = 0;
+    for (size_t r = 0; r < rows && isfinite(d2_min); r++) {
+        float y = gm_cal_table[r].log_dev[m][q];
+        if (isnan(y) || d2s[r] > d2_min + reach)
+            continue;
+        double w = expf(-(d2s[r] - d2_min) * inv);
+        *sw += w;
+        *sy += w * y;
+        *syy += w * (double)y * y;
+        w_all += w;
+        w2_all += w * w;
+    }
+    *n_eff = w2_all > 0 ? w_all * w_all / w2_all : 0;
+}
+
 void gm_calibration_estimate(int model, const double groups[GM_CAL_GROUPS], gm_cal_estimate *out)
 {
     int m = model == 1 ? 1 : 0;
@@ -128,6 +152,16 @@ void gm_calibration_estimate(int model, const double groups[GM_CAL_GROUPS], gm_c
     }
     out->available = 0;
     out->neighbours = w2_all > 0 ? w_all * w_all / w2_all : 0;
+    double n_eff_q[GM_CAL_QUANTITIES];
+    for (int q = 0; q < GM_CAL_QUANTITIES; q++) {
+        n_eff_q[q] = out->neighbours;
+        /* far from the map, the rows near enough may all lack this quantity
+         * (a D the simulation could not integrate): then the weights are
+         * taken relative to the nearest row that has it */
+        if (!(sw[q] > 1e-300) && h > 0)
+            nearest_with(m, q, d2s, rows, inv, 28.0f * (float)(h * h), &sw[q], &sy[q], &syy[q],
+                         &n_eff_q[q]);
+    }
     for (int q = 0; q < GM_CAL_QUANTITIES; q++) {
         if (!(sw[q] > 1e-300)) {
             out->value[q] = NAN;
@@ -136,7 +170,7 @@ void gm_calibration_estimate(int model, const double groups[GM_CAL_GROUPS], gm_c
         }
         double mean = sy[q] / sw[q];
         double var = syy[q] / sw[q] - mean * mean;
-        double n_eff = out->neighbours;
+        double n_eff = n_eff_q[q];
         double s2 =
             ((var > 0 ? var : 0) * n_eff + gm_cal_loo_rms[m] * gm_cal_loo_rms[m]) / (n_eff + 1.0);
         double sd = sqrt(s2);

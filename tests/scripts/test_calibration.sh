@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The model-error estimate (meta.model) against the held-out simulations of
-# data/calibration/heldout*.jsonl (seven seeds), which the compiled map never saw
+# data/calibration/heldout*.jsonl (nine seeds), which the compiled map never saw
 # (tests/calibration/check.py; no simulation is run).  Ends with "N passed, M failed".
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
