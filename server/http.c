@@ -49,6 +49,10 @@ struct gm_server {
     atomic_size_t inflight; /* requests between their head and completion */
     gm_budget budget;       /* memory held by requests (--max-memory; api/budget.h) */
     atomic_int stopping;
+    /* the listening socket handed back by MHD_quiesce_daemon: shut down at
+     * once (new connections are refused) but closed only after the daemon
+     * stopped, since its worker threads may still name it in epoll_ctl */
+    MHD_socket quiesced_fd;
     int pooling; /* this server runs the pool of response buffers */
     char address[80];
     char *version_body;
@@ -739,6 +743,8 @@ static int resolve_bind(const gm_config *cfg, struct sockaddr_storage *ss, sockl
 gm_server *gm_server_start(const gm_config *cfg, char *err, size_t errlen)
 {
     gm_server *srv = calloc(1, sizeof *srv);
+    if (srv != NULL)
+        srv->quiesced_fd = MHD_INVALID_SOCKET;
     if (srv == NULL) {
         snprintf(err, errlen, "out of memory");
         return NULL;
@@ -821,8 +827,10 @@ void gm_server_quiesce(gm_server *srv)
     atomic_store(&srv->stopping, 1);
     if (srv->daemon != NULL) {
         MHD_socket fd = MHD_quiesce_daemon(srv->daemon);
-        if (fd != MHD_INVALID_SOCKET)
-            close(fd);
+        if (fd != MHD_INVALID_SOCKET) {
+            shutdown(fd, SHUT_RDWR); /* stops listening: new connections are refused */
+            srv->quiesced_fd = fd;
+        }
     }
 }
 
@@ -844,6 +852,8 @@ void gm_server_stop(gm_server *srv)
     gm_pool_drain(srv->pool);
     if (srv->daemon != NULL)
         MHD_stop_daemon(srv->daemon);
+    if (srv->quiesced_fd != MHD_INVALID_SOCKET)
+        close(srv->quiesced_fd);
     gm_pool_free(srv->pool);
     if (srv->pooling)
         gm_buf_pool_stop(); /* every response has been destroyed */
