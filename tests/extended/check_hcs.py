@@ -373,6 +373,26 @@ for name, req in CASES.items():
         for a, b in zip(pa["species"], ans["species"], strict=True))
     check("%s: the non-Maxwellian temperatures differ from the paper's" % name, moved)
 
+# meta.model's hcs_correction group of the extended answer: how far its HCS
+# moved from the paper's, recomputed here from the two answers' numbers
+for name, req in CASES.items():
+    _, a = run("temperatures", req)
+    _, b = run("temperatures", dict(req, model="extended"))
+    pa, ex = json.loads(a), json.loads(b)
+    dz = abs(math.log(ex["cooling_rate"] / pa["cooling_rate"]))
+    worst, names_ok = 0.0, True
+    for k, (p, e) in enumerate(zip(pa["species"], ex["species"], strict=True)):
+        d = max(dz, abs(math.log(e["T_tr"] / ex["species"][0]["T_tr"]) -
+                        math.log(p["T_tr"] / pa["species"][0]["T_tr"])))
+        if e["T_rot"] is not None:
+            d = max(d, abs(math.log(e["T_rot"] / e["T_tr"]) - math.log(p["T_rot"] / p["T_tr"])))
+        got = ex["meta"]["model"]["species"][k]["groups"]["hcs_correction"]
+        worst = max(worst, abs(got - math.log(1e-3 + d)))
+        names_ok = names_ok and "hcs_correction" not in pa["meta"]["model"]["species"][k]["groups"]
+    check("%s: the extended estimate's hcs_correction is ln(0.001 + the HCS's move from the paper's) "
+          "(worst %.1e), and the paper's estimate has no such group" % (name, worst),
+          worst < 1e-12 and names_ok, "%.3g" % worst)
+
 check("the cases reach both states (the mixture of Maxwellians, the cumulant theory)",
       paths == {True, False}, str(paths))
 
@@ -395,6 +415,9 @@ for name, req in OUT.items():
     warned = any("accuracy degraded" in w and "paper's" in w for w in ex["meta"]["warnings"])
     check("%s: the paper's temperatures, a warning, no cumulants" % name,
           rc == 0 and same and warned and all("cumulants" not in x for x in ex["species"]))
+    moved = [s["groups"]["hcs_correction"] for s in ex["meta"]["model"]["species"]]
+    check("%s: hcs_correction says the HCS did not move (ln 0.001)" % name,
+          all(v == math.log(1e-3) for v in moved), str(moved))
 
 # the warnings name a species as the response does (by its name, never by a
 # position that could be read as another species' name or index)
