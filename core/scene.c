@@ -293,6 +293,22 @@ static void flag_overflow(gm_scene *s, double *series, size_t count, const char 
  * warning says so (the theory is still tried: on the calibration map its
  * solutions there are closer to the simulations than the paper's, in 27
  * of the 37 species where this happens). */
+/* The scene takes a non-Maxwellian HCS as its state: block holds a20, a02,
+ * a11 and (at 5 n) the orientation, n entries each, and becomes the scene's;
+ * T_tr, T_rot (NULL: the scene's stay) are the state's temperatures. */
+static void adopt_hcs_state(gm_scene *s, double *block, const double *T_tr, const double *T_rot)
+{
+    size_t n = s->mix->n;
+    if (T_tr != NULL) {
+        memcpy(s->T_tr, T_tr, n * sizeof *T_tr);
+        memcpy(s->T_rot, T_rot, n * sizeof *T_rot);
+    }
+    s->a20 = block;
+    s->a02 = block + n;
+    s->a11 = block + 2 * n;
+    s->orientation = block + 5 * n;
+}
+
 static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
 {
     char label[GM_LABEL_SIZE];
@@ -324,10 +340,7 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
             block[n + k] = block[2 * n + k] = s->mix->rotates[k] ? 0.0 : NAN;
             block[5 * n + k] = NAN;
         }
-        s->orientation = block + 5 * n;
-        s->a20 = block;
-        s->a02 = block + n;
-        s->a11 = block + 2 * n;
+        adopt_hcs_state(s, block, NULL, NULL);
         return GM_OK;
     }
     if (heavy_tail >= 0)
@@ -356,12 +369,7 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
         if (ss == GM_OK) {
             for (size_t k = 0; k < n; k++)
                 block[5 * n + k] = NAN; /* no orientation in this state */
-            memcpy(s->T_tr, T_tr, n * sizeof *T_tr);
-            memcpy(s->T_rot, T_rot, n * sizeof *T_rot);
-            s->a20 = block;
-            s->a02 = block + n;
-            s->a11 = block + 2 * n;
-            s->orientation = block + 5 * n;
+            adopt_hcs_state(s, block, T_tr, T_rot);
             s->superstat = 1;
             memcpy(s->superstat_param, sr.param, sizeof s->superstat_param);
             *xi = sr.cooling_rate;
@@ -469,12 +477,7 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
                       GM_CUMULANT_RANGE);
         return GM_OK;
     }
-    memcpy(s->T_tr, T_tr, n * sizeof *T_tr);
-    memcpy(s->T_rot, T_rot, n * sizeof *T_rot);
-    s->a20 = block;
-    s->a02 = block + n;
-    s->a11 = block + 2 * n;
-    s->orientation = block + 5 * n;
+    adopt_hcs_state(s, block, T_tr, T_rot);
     *xi = cr.cooling_rate;
     return GM_OK;
 }
@@ -519,7 +522,7 @@ static int msd_rows_hcs(gm_scene *s, double tau0, const double *tau_par, const d
 
 /* How far the extended HCS moves from the paper's (scene.h hcs_shift): the
  * largest change of the logarithms the temperature answers are judged on.
- * Writes the first n entries of s->hcs_shift (the rest held the paper's). */
+ * Writes s->hcs_shift (n entries). */
 static void hcs_shift(gm_scene *s, const double *T_tr_p, const double *T_rot_p, double xi_paper,
                       double xi)
 {
@@ -558,18 +561,23 @@ static int solve_hcs(gm_scene *s, gm_error *err)
     free(s->hcs_shift);
     s->hcs_shift = NULL;
     if (s->model == GM_MODEL_EXTENDED) {
-        s->hcs_shift = malloc(3 * n * sizeof *s->hcs_shift);
-        if (s->hcs_shift == NULL)
-            return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the HCS solver");
+        s->hcs_shift = malloc(n * sizeof *s->hcs_shift);
         /* the paper's HCS, kept to measure how far the extended one moves */
-        double *T_tr_p = s->hcs_shift + n, *T_rot_p = s->hcs_shift + 2 * n;
+        double *paper = malloc(2 * n * sizeof *paper);
+        if (s->hcs_shift == NULL || paper == NULL) {
+            free(paper);
+            return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the HCS solver");
+        }
+        double *T_tr_p = paper, *T_rot_p = paper + n;
         memcpy(T_tr_p, s->T_tr, n * sizeof *T_tr_p);
         memcpy(T_rot_p, s->T_rot, n * sizeof *T_rot_p);
         double xi_paper = xi;
         status = nonmaxwellian_hcs(s, &xi, err);
+        if (status == GM_OK)
+            hcs_shift(s, T_tr_p, T_rot_p, xi_paper, xi);
+        free(paper);
         if (status != GM_OK)
             return status;
-        hcs_shift(s, T_tr_p, T_rot_p, xi_paper, xi);
     }
     s->cooling_rate = xi;
     s->tau0 = xi > 0 ? 2.0 / xi : INFINITY;

@@ -25,12 +25,10 @@
  * and a11^2 > a20 a02 (the correlation of two temperatures is bounded);
  * there it has no root.
  *
- * Not (yet) part of the served extended model: on the calibration map it
- * brings the extended temperatures closer to the simulations (mean
- * deviation 6.4 -> 5.2 %, median 2.3 -> 1.6 %), but the map's D gets
- * slightly worse and the map's estimate of the extended model's error
- * brackets fewer held-out checks, the conditions set for adopting it;
- * docs/theory.md 6.9.
+ * It is the served extended model's HCS wherever it has a root (with its own
+ * drag and dephasing below); it was adopted after passing conditions fixed
+ * before the held-out simulations that judged it were run (docs/theory.md
+ * 6.9).
  * tools/superstat_hcs.c and `make superstat-check` run it.
  *
  * The log-normal is integrated by a GM_SUPERSTAT_NODES-point Gauss-Hermite
