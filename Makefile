@@ -290,8 +290,8 @@ validation: $(BINDIR)/granmix
 
 # make validation-map: the calibration campaign behind meta.model (seeded
 # DSMC runs over mixtures, tools/calibration_campaign.py: 640 map points and
-# nine sets of 60 held out, 12000 particles x 6 replicas each after a
-# warm-up of 300 collisions per host particle, about 1550 CPU seconds in all),
+# eleven sets of 60 held out, 12000 particles x 6 replicas each after a
+# warm-up of 300 collisions per host particle, about 1670 CPU seconds in all),
 # then the map compiled into core/calibration_table.c
 # (tools/calibration_build.py) and the OpenAPI examples refreshed (they show
 # meta.model).  CAMPAIGN_FRESH=1 reruns every simulation instead of resuming
@@ -307,7 +307,7 @@ validation-map: $(BINDIR)/granmix
 	  --particles 12000 --replicas 6 --warmup 300
 	python3 tools/calibration_campaign.py $(BINDIR) $(CAL_DIR)/heldout_seed3.jsonl --points 60 \
 	  --seed 3 --particles 12000 --replicas 6 --warmup 300
-	for s in 4 5 6 7 8 9 10; do python3 tools/calibration_campaign.py $(BINDIR) \
+	for s in 4 5 6 7 8 9 10 11 12; do python3 tools/calibration_campaign.py $(BINDIR) \
 	  $(CAL_DIR)/heldout_seed$$s.jsonl --points 60 --seed $$s --particles 12000 --replicas 6 \
 	  --warmup 300 || exit 1; done
 	python3 tools/calibration_build.py $(BINDIR) $(CAL_DIR)/map.jsonl core/calibration_table.c \

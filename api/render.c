@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "core/calibration.h"
+#include "core/cooling.h"
 #include "csv.h"
 #include "json_write.h"
 #include "numwriter.h"
@@ -13,6 +14,19 @@
 #ifndef GM_VERSION
 #define GM_VERSION "unknown"
 #endif
+
+/* The extended model's HCS state (docs/theory.md 6.9): a mixture of
+ * Maxwellians in one of its two families, the cumulant theory, or a
+ * Maxwellian (equilibrium, or the paper's temperatures kept). */
+static const char *hcs_closure_name(const gm_scene *s)
+{
+    if (s->superstat)
+        return s->superstat_family == GM_SUPERSTAT_COUPLED ? "coupled_mixture"
+                                                           : "lognormal_mixture";
+    if (s->a20 != NULL && !gm_mixture_conserves_energy(s->mix))
+        return "cumulants";
+    return "maxwellian";
+}
 
 static const char *gm_start_name(gm_start start)
 {
@@ -297,6 +311,10 @@ static void gm_render_meta(const gm_request *req, gm_buf *b)
         gm_json_put_double(b, s->hcs_residual);
         gm_json_put_key(b, "relaxation_time", 0);
         gm_json_put_double(b, s->relaxation_time);
+        if (s->model == GM_MODEL_EXTENDED) {
+            gm_json_put_key(b, "closure", 0);
+            gm_json_put_string(b, hcs_closure_name(s));
+        }
         gm_buf_putc(b, '}');
     } else {
         gm_buf_puts(b, "null");

@@ -3,16 +3,15 @@
  *
  *   build/bench/extended_cost      (make bench-extended)
  *
- * For three mixtures (one species, the heavy rough tracer, the paper's
- * Fig. 1 ternary) prints, tab-separated: the case, the number of pairs, the
- * median time of gm_scene_solve with "model": "paper" and with "extended"
- * (MSD at 8 times), and their ratio; then the median time of the HCS as a
- * mixture of Maxwellians (core/superstat.h, not served; from the paper's
- * HCS, which is not timed) and whether it has a root.  Medians of 41
- * repetitions after a warm-up; the machine is shared, so compare the
- * ratios taken in one run.
- * Measured while building it: Fig. 1 took 19.6 ms with 8 azimuths and the
- * spin sampled in 3-D, 1.2 ms with the symmetry about u used (11 us paper). */
+ * For four mixtures (one species, the heavy rough tracer, the paper's
+ * Fig. 1 ternary and its Fig. 2 at beta = -0.5) prints, tab-separated: the case, the number of
+ * pairs, the median time of gm_scene_solve with "model": "paper" and with "extended" (MSD at 8
+ * times), and their ratio; then the median time of the HCS as a mixture of Maxwellians
+ * (core/superstat.h: both families, the coupled one where the log-normal has no root; from the
+ * paper's HCS, which is not timed) and whether it has a root.  Medians of 41 repetitions after a
+ * warm-up; the machine is shared, so compare the ratios taken in one run. Measured while building
+ * it: Fig. 1 took 19.6 ms with 8 azimuths and the spin sampled in 3-D, 1.2 ms with the symmetry
+ * about u used (11 us paper). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -122,6 +121,14 @@ int main(void)
          {0.001, 0.001, 0.001},
          0.5,
          0.5},
+        /* the log-normal family has no root here, the coupled one has */
+        {"Fig. 2 ternary beta -0.5",
+         3,
+         {1, 100, 500},
+         {1, 4.641588833612779, 7.937005259840998},
+         {0.001, 0.001, 0.001},
+         0.5,
+         -0.5},
     };
     printf("case\tpairs\tpaper (us)\textended (us)\tratio\tmixture of Maxwellians (us)\troot\n");
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {

@@ -164,14 +164,15 @@ typedef struct ext_memory {
 
 static void extended_species(const gm_mixture *mix, size_t k, const double *T_tr,
                              const double *T_rot, double xi_rot, double tau_v, double b,
-                             int check_spin, const double (*ss_param)[5], ext_memory *em)
+                             int check_spin, const double (*ss_param)[5], int ss_family,
+                             ext_memory *em)
 {
     gm_precession pr;
     gm_precession_eval_oriented(mix, k, T_tr, T_rot, xi_rot, tau_v, b, &pr);
     if (ss_param != NULL && pr.kappa * pr.omega0 > 0) {
         /* the mixture of Maxwellians: the dephasing over its own joint
          * distribution (superstat.h); isotropic (b = 0) there */
-        pr.p = gm_superstat_dephased(mix, k, ss_param, pr.gamma + pr.gamma_w, pr.kappa);
+        pr.p = gm_superstat_dephased(mix, k, ss_family, ss_param, pr.gamma + pr.gamma_w, pr.kappa);
         double tau_ext = (1.0 - 2.0 * pr.p / 3.0) / (pr.gamma + 2.0 * pr.gamma_w * pr.p / 3.0);
         pr.ratio = tau_ext * pr.gamma;
         pr.tau_par = 1.0 / (1.0 - 2.0 * pr.p / 3.0);
@@ -237,7 +238,8 @@ static void extended_memory(gm_scene *s, double *tau_par, double *tau_perp, doub
          * the non-Maxwellian HCS has one; isotropic otherwise */
         double b = s->orientation != NULL && isfinite(s->orientation[k]) ? s->orientation[k] : 0.0;
         extended_species(mix, k, s->T_tr, s->T_rot, s->cooling_rate_rot[k], s->tau_v[k], b, 1,
-                         s->superstat ? (const double(*)[5])s->superstat_param : NULL, &em);
+                         s->superstat ? (const double(*)[5])s->superstat_param : NULL,
+                         s->superstat_family, &em);
         extended_warnings(s, k, &em);
         s->tau_v[k] *= em.ratio;
         s->D[k] = s->T_tr[k] * s->tau_v[k] / mix->mass[k];
@@ -371,6 +373,7 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
                 block[5 * n + k] = NAN; /* no orientation in this state */
             adopt_hcs_state(s, block, T_tr, T_rot);
             s->superstat = 1;
+            s->superstat_family = sr.family;
             memcpy(s->superstat_param, sr.param, sizeof s->superstat_param);
             *xi = sr.cooling_rate;
             return GM_OK;
@@ -589,7 +592,8 @@ static int solve_hcs(gm_scene *s, gm_error *err)
     /* the HCS as a mixture of Maxwellians: the drag of the same reference
      * state (superstat.h), the cooling term at its own rate */
     for (size_t k = 0; s->superstat && k < n; k++) {
-        s->tau_v[k] = 1.0 / (gm_superstat_drag(mix, k, s->superstat_param) - 0.5 * xi);
+        s->tau_v[k] =
+            1.0 / (gm_superstat_drag(mix, k, s->superstat_family, s->superstat_param) - 0.5 * xi);
         s->D[k] = s->T_tr[k] * s->tau_v[k] / mix->mass[k];
     }
     /* the extended model's memory: the share f_par along the spin, the rest
@@ -720,7 +724,7 @@ static double extended_factor(void *ctx, size_t k, const double *T_tr, const dou
     const memory_ctx *c = ctx;
     ext_memory em;
     extended_species(c->mix, k, T_tr, T_rot, c->mix->rotates[k] ? xi_rot[k] : NAN, tau_v[k], 0.0, 0,
-                     NULL, &em);
+                     NULL, 0, &em);
     return em.ratio * (c->part == MEMORY_PAR ? em.par : c->part == MEMORY_PERP ? em.perp : 1.0);
 }
 
@@ -802,7 +806,7 @@ static int solve_given(gm_scene *s, gm_error *err)
         for (size_t k = 0; k < n; k++) {
             ext_memory em;
             extended_species(mix, k, s->T_tr, s->T_rot, s->cooling_rate_rot[k], s->tau_v[k], 0.0, 1,
-                             NULL, &em);
+                             NULL, 0, &em);
             extended_warnings(s, k, &em);
             s->tau_v[k] *= em.ratio;
             s->D[k] = s->T_tr[k] * s->tau_v[k] / mix->mass[k];

@@ -88,7 +88,8 @@ typedef struct gm_scene {
      * a calibration group (calibration.h).  NULL unless the extended HCS */
     double *hcs_shift;
     double superstat_param[GM_SUPERSTAT_MAX_SPECIES][5]; /* its parameters (superstat.h) */
-    double tau0; /* 2/xi(0); NAN without cooling or for a given start */
+    int superstat_family; /* and its family (GM_SUPERSTAT_LOGNORMAL, _COUPLED) */
+    double tau0;          /* 2/xi(0); NAN without cooling or for a given start */
 
     /* ---- output series, row-major [k * n_times + j]; NULL unless wanted --- */
     double *T_tr_series, *T_rot_series; /* rows of non-rotating species: NAN */

@@ -8,6 +8,7 @@
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_linalg.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -15,12 +16,13 @@
 #include "cumulants.h"
 
 #define K GM_SUPERSTAT_NODES
-#define NPAR 5      /* m1, log s1, m2, log s2, atanh r of a rotating species */
+#define NPAR 5      /* m1, log s1, m2, log s2, atanh r (logit lam) of a rotating species */
 #define NTERM 14    /* polynomial terms of a pair integral, at most (degree 2: 3 + 6 + 5) */
 #define NFIT 80     /* exact evaluations a fit uses */
 #define NCHECK 20   /* and the further ones it is checked on */
 #define START_S 0.3 /* the log-normal's spread and correlation at the start */
 #define START_R 0.5
+#define START_LAM 0.3 /* the coupled family's lam at the start */
 #define MAX_STEPS 80
 
 /* One species pair's integrals of x, y, x^2, y^2, xy (unscaled energies):
@@ -46,6 +48,7 @@ typedef struct ss_system {
     double fit_check; /* the fits' largest relative miss on their check points */
     double deadline;
     int evaluations;
+    int family; /* GM_SUPERSTAT_LOGNORMAL or GM_SUPERSTAT_COUPLED */
 } ss_system;
 
 static const int degree[GM_CUM_N_PSI] = {1, 1, 2, 2, 2};
@@ -243,29 +246,56 @@ static int fit_pairs(ss_system *sys, const double *T_tr, const double *T_rot, gm
     return status;
 }
 
+/* The two temperatures of a rotating species' component at the nodes
+ * (za, zb), from its parameters p = (m1, s1, m2, s2, c) (superstat.h). */
+static void component_temps(int family, const double p[5], double za, double zb, double *tv,
+                            double *tw)
+{
+    if (family == GM_SUPERSTAT_COUPLED) {
+        double y = exp(p[3] * zb - 0.5 * p[3] * p[3]);
+        *tv = exp(p[0] + p[1] * za) * (1.0 - p[4] + p[4] * y);
+        *tw = exp(p[2] + p[3] * zb);
+        return;
+    }
+    double r = p[4], r_c = sqrt(1.0 - r * r);
+    *tv = exp(p[0] + p[1] * za);
+    *tw = exp(p[2] + p[3] * (r * za + r_c * zb));
+}
+
+/* The solver's unknowns of a rotating species -> its parameters. */
+static void unknowns_to_param(int family, const double *u, double p[5])
+{
+    p[0] = u[0];
+    p[1] = exp(u[1]);
+    p[2] = u[2];
+    p[3] = exp(u[3]);
+    p[4] = family == GM_SUPERSTAT_COUPLED ? 1.0 / (1.0 + exp(-u[4])) : tanh(u[4]);
+}
+
 /* Parameters -> components (weights and the two temperatures of each). */
 static void components(ss_system *sys, const double *x)
 {
     for (size_t k = 0; k < sys->n; k++) {
-        const double *p = x + sys->off[k];
-        double s1 = exp(p[1]);
+        const double *u = x + sys->off[k];
+        double s1 = exp(u[1]);
         if (!sys->mix->rotates[k]) {
             sys->nc[k] = K;
             for (size_t a = 0; a < K; a++) {
                 sys->cw[k][a] = sys->w[a];
-                sys->ct[k][a] = exp(p[0] + s1 * sys->z[a]);
+                sys->ct[k][a] = exp(u[0] + s1 * sys->z[a]);
                 sys->cr[k][a] = 0.0;
             }
             continue;
         }
-        double s2 = exp(p[3]), r = tanh(p[4]), r_c = sqrt(1.0 - r * r);
+        double p[5];
+        unknowns_to_param(sys->family, u, p);
         sys->nc[k] = K * K;
         for (size_t a = 0; a < K; a++)
             for (size_t b = 0; b < K; b++) {
                 size_t c = K * a + b;
                 sys->cw[k][c] = sys->w[a] * sys->w[b];
-                sys->ct[k][c] = exp(p[0] + s1 * sys->z[a]);
-                sys->cr[k][c] = exp(p[2] + s2 * (r * sys->z[a] + r_c * sys->z[b]));
+                component_temps(sys->family, p, sys->z[a], sys->z[b], &sys->ct[k][c],
+                                &sys->cr[k][c]);
             }
     }
 }
@@ -445,6 +475,37 @@ done:
     return status;
 }
 
+/* One family's solve from the paper's temperatures (T_tr, T_rot, zeta_start)
+ * with a moderate spread: x the unknowns, resid the balances' miss,
+ * largest_c the largest |r| (lam) over the rotating species. */
+static int solve_family(ss_system *sys, double *x, const double *T_tr, const double *T_rot,
+                        double zeta_start, double *resid, double *largest_c)
+{
+    const gm_mixture *mix = sys->mix;
+    for (size_t k = 0; k < sys->n; k++) {
+        double *p = x + sys->off[k];
+        p[0] = log(T_tr[k]) - START_S * START_S / 2;
+        p[1] = log(START_S);
+        if (mix->rotates[k]) {
+            p[2] = log(T_rot[k]) - START_S * START_S / 2;
+            p[3] = log(START_S);
+            p[4] = sys->family == GM_SUPERSTAT_COUPLED ? log(START_LAM / (1.0 - START_LAM))
+                                                       : atanh(START_R);
+        }
+    }
+    x[sys->nu - 1] = log(zeta_start);
+    *resid = NAN;
+    int status = solve(sys, x, resid);
+    *largest_c = 0.0;
+    for (size_t k = 0; k < sys->n; k++)
+        if (mix->rotates[k]) {
+            double p[5];
+            unknowns_to_param(sys->family, x + sys->off[k], p);
+            *largest_c = fmax(*largest_c, fabs(p[4]));
+        }
+    return status;
+}
+
 int gm_superstat_hcs(const gm_mixture *mix, double deadline, double zeta_start, double *T_tr,
                      double *T_rot, double *a20, double *a02, double *a11, gm_superstat_result *res,
                      gm_error *err)
@@ -478,45 +539,44 @@ int gm_superstat_hcs(const gm_mixture *mix, double deadline, double zeta_start, 
         status = gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the mixture of Maxwellians");
         goto done;
     }
-    /* the start: the paper's temperatures as the means, a moderate spread */
-    for (size_t k = 0; k < n; k++) {
-        double *p = x + sys->off[k];
-        p[0] = log(T_tr[k]) - START_S * START_S / 2;
-        p[1] = log(START_S);
-        if (mix->rotates[k]) {
-            p[2] = log(T_rot[k]) - START_S * START_S / 2;
-            p[3] = log(START_S);
-            p[4] = atanh(START_R);
-        }
-    }
-    x[sys->nu - 1] = log(zeta_start);
-    double resid = NAN;
-    status = solve(sys, x, &resid);
-    if (status == GM_EBUDGET) {
-        status = gm_fail(err, GM_EBUDGET, -1, "",
-                         "the time budget ran out in the mixture-of-Maxwellians HCS");
-        goto done;
-    }
-    if (status == GM_ENOMEM) {
-        status = gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the mixture of Maxwellians");
-        goto done;
-    }
-    double largest_r = 0.0;
+    /* the log-normal family first; where it has no accepted root, the
+     * coupled one (superstat.h), from the same pair integrals */
+    double resid = NAN, largest_c = 0.0;
+    char why[2][160];
+    int rotating = 0;
     for (size_t k = 0; k < n; k++)
-        if (mix->rotates[k])
-            largest_r = fmax(largest_r, fabs(tanh(x[sys->off[k] + 4])));
+        rotating |= mix->rotates[k];
+    /* without rotation the two families are one */
+    int last = rotating ? GM_SUPERSTAT_COUPLED : GM_SUPERSTAT_LOGNORMAL;
+    snprintf(why[1], sizeof why[1], "the same (nothing rotates)");
+    for (int family = GM_SUPERSTAT_LOGNORMAL; family <= last; family++) {
+        sys->family = family;
+        status = solve_family(sys, x, T_tr, T_rot, zeta_start, &resid, &largest_c);
+        if (status == GM_EBUDGET) {
+            status = gm_fail(err, GM_EBUDGET, -1, "",
+                             "the time budget ran out in the mixture-of-Maxwellians HCS");
+            goto done;
+        }
+        if (status == GM_ENOMEM) {
+            status =
+                gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the mixture of Maxwellians");
+            goto done;
+        }
+        double c_max = family == GM_SUPERSTAT_COUPLED ? GM_SUPERSTAT_LAM_MAX : GM_SUPERSTAT_R_MAX;
+        if (status != GM_OK)
+            snprintf(why[family], sizeof why[family], "no root (the balances miss by %.2g at best)",
+                     resid);
+        else if (!(largest_c < c_max))
+            snprintf(why[family], sizeof why[family], "its root on the family's boundary (%s %.4g)",
+                     family == GM_SUPERSTAT_COUPLED ? "lam" : "correlation", largest_c);
+        else
+            break;
+        status = GM_ENOCONV;
+    }
     if (status != GM_OK) {
         status = gm_fail(err, GM_ENOCONV, -1, "",
-                         "the mixture-of-Maxwellians HCS has no root (the balances miss by "
-                         "%.2g at best)",
-                         resid);
-        goto done;
-    }
-    if (!(largest_r < GM_SUPERSTAT_R_MAX)) {
-        status = gm_fail(err, GM_ENOCONV, -1, "",
-                         "the mixture-of-Maxwellians HCS has its root on the family's boundary "
-                         "(correlation %.4g)",
-                         largest_r);
+                         "the mixture-of-Maxwellians HCS has, log-normal, %s; coupled, %s", why[0],
+                         why[1]);
         goto done;
     }
     components(sys, x);
@@ -545,12 +605,16 @@ int gm_superstat_hcs(const gm_mixture *mix, double deadline, double zeta_start, 
         int rotates = mix->rotates[k];
         res->param[k][0] = p[0] + log(scale);
         res->param[k][1] = exp(p[1]);
+        double q[5] = {0};
+        if (rotates)
+            unknowns_to_param(sys->family, p, q);
         res->param[k][2] = rotates ? p[2] + log(scale) : 0.0;
-        res->param[k][3] = rotates ? exp(p[3]) : 0.0;
-        res->param[k][4] = rotates ? tanh(p[4]) : 0.0;
+        res->param[k][3] = q[3];
+        res->param[k][4] = q[4];
     }
+    res->family = sys->family;
     res->residual = resid;
-    res->largest_r = largest_r;
+    res->largest_r = largest_c;
     res->evaluations = sys->evaluations;
     res->fit_check = sys->fit_check;
 done:
@@ -560,36 +624,58 @@ done:
     return status;
 }
 
-double gm_superstat_drag(const gm_mixture *mix, size_t k,
+/* The velocity temperatures of species k's components in the state param
+ * and their weights: K nodes where theta_v depends on z1 alone (no rotation,
+ * or the log-normal), K x K in the coupled family. */
+static size_t velocity_nodes(const gm_mixture *mix, size_t k, int family,
+                             const double param[GM_SUPERSTAT_MAX_SPECIES][5], const double *z,
+                             const double *w, double *wt, double *T)
+{
+    const double *p = param[k];
+    if (!mix->rotates[k] || family != GM_SUPERSTAT_COUPLED) {
+        for (size_t a = 0; a < K; a++) {
+            wt[a] = w[a];
+            T[a] = exp(p[0] + p[1] * z[a]);
+        }
+        return K;
+    }
+    for (size_t a = 0; a < K; a++)
+        for (size_t b = 0; b < K; b++) {
+            double tw;
+            wt[K * a + b] = w[a] * w[b];
+            component_temps(family, p, z[a], z[b], &T[K * a + b], &tw);
+        }
+    return K * K;
+}
+
+double gm_superstat_drag(const gm_mixture *mix, size_t k, int family,
                          const double param[GM_SUPERSTAT_MAX_SPECIES][5])
 {
     double z[K], w[K];
     if (hermite_rule(z, w) != GM_OK)
         return NAN;
     size_t n = mix->n;
-    double Tk[K], mean = 0.0;
-    for (size_t a = 0; a < K; a++) {
-        Tk[a] = exp(param[k][0] + param[k][1] * z[a]);
-        mean += w[a] * Tk[a];
-    }
+    double wk[K * K], Tk[K * K], wi[K * K], Ti[K * K], mean = 0.0;
+    size_t nk = velocity_nodes(mix, k, family, param, z, w, wk, Tk);
+    for (size_t a = 0; a < nk; a++)
+        mean += wk[a] * Tk[a];
     double nu = 0.0;
     for (size_t i = 0; i < n; i++) {
         size_t p = k * n + i;
         double q = mix->q_red[p];
         double bracket = 1.0 + mix->eps[p] + q * (1.0 + mix->beta[p]) / (1.0 + q);
         double A = mix->m_red[p] / mix->mass[k] * mix->nu_coef[p] * bracket;
+        size_t ni = velocity_nodes(mix, i, family, param, z, w, wi, Ti);
         double avg = 0.0;
-        for (size_t a = 0; a < K; a++)
-            for (size_t d = 0; d < K; d++) {
-                double Ti = exp(param[i][0] + param[i][1] * z[d]);
-                avg += w[a] * w[d] * Tk[a] * sqrt(Tk[a] / mix->mass[k] + Ti / mix->mass[i]);
-            }
+        for (size_t a = 0; a < nk; a++)
+            for (size_t d = 0; d < ni; d++)
+                avg += wk[a] * wi[d] * Tk[a] * sqrt(Tk[a] / mix->mass[k] + Ti[d] / mix->mass[i]);
         nu += A * avg / mean;
     }
     return nu;
 }
 
-double gm_superstat_dephased(const gm_mixture *mix, size_t k,
+double gm_superstat_dephased(const gm_mixture *mix, size_t k, int family,
                              const double param[GM_SUPERSTAT_MAX_SPECIES][5], double S,
                              double kappa)
 {
@@ -597,14 +683,11 @@ double gm_superstat_dephased(const gm_mixture *mix, size_t k,
     if (hermite_rule(z, w) != GM_OK)
         return NAN;
     double inertia = 0.25 * mix->inertia[k] * mix->mass[k] * mix->diameter[k] * mix->diameter[k];
-    const double *p = param[k];
-    double r = p[4], r_c = sqrt(1.0 - r * r);
     double num = 0.0, den = 0.0;
     for (size_t a = 0; a < K; a++)
         for (size_t b = 0; b < K; b++) {
-            double wt = w[a] * w[b];
-            double theta_v = exp(p[0] + p[1] * z[a]);
-            double theta_w = exp(p[2] + p[3] * (r * z[a] + r_c * z[b]));
+            double wt = w[a] * w[b], theta_v, theta_w;
+            component_temps(family, param[k], z[a], z[b], &theta_v, &theta_w);
             double omega0 = sqrt(2.0 * theta_w / inertia);
             num += wt * theta_v * gm_precession_dephased(S / (kappa * omega0));
             den += wt * theta_v;

@@ -53,6 +53,19 @@
 /* A root with a correlation |r| beyond this sits on the family's boundary
  * (the two temperatures one variable): not accepted. */
 #define GM_SUPERSTAT_R_MAX 0.999
+/* The two families of the joint spread (docs/theory.md 6.9).  LOGNORMAL:
+ * (ln theta_v, ln theta_w) jointly normal, correlation r; it holds
+ * ln(1 + a11) up to sqrt(ln(1 + a20) ln(1 + a02)).  COUPLED, tried where the
+ * log-normal has no root: theta_w = T_w Y with Y log-normal of mean 1,
+ * theta_v = T_v (1 - lam + lam Y) Y' with Y' an independent log-normal of
+ * mean 1 and lam in [0, 1): a11 = lam a02, 1 + a20 = (1 + a20') (1 + lam^2
+ * a02), so it holds a11 up to sqrt(a20 a02), the bound of any mixture of
+ * product Maxwellians (Cauchy-Schwarz), but no negative a11. */
+#define GM_SUPERSTAT_LOGNORMAL 0
+#define GM_SUPERSTAT_COUPLED 1
+/* A coupled root with lam beyond this has velocity temperatures near 0 at
+ * small spins: the family's boundary, not accepted. */
+#define GM_SUPERSTAT_LAM_MAX 0.999
 /* The mixtures it is solved for: the solve costs n^3 (nodes)^4; the
  * calibration map that tested it has up to 3 species. */
 #define GM_SUPERSTAT_MAX_SPECIES 4
@@ -66,19 +79,24 @@ typedef struct gm_superstat_result {
     double largest_r;    /* max |r| over the rotating species */
     int evaluations;     /* of the balances */
     double fit_check;    /* the pair integrals' polynomial form: largest relative miss */
-    /* per species: m1, s1, m2, s2, r (the log-normal: means and spreads of
-     * ln theta_v, ln theta_w, their correlation; m2, s2, r 0 without
-     * rotation), in the scale of the returned temperatures */
+    int family;          /* GM_SUPERSTAT_LOGNORMAL or GM_SUPERSTAT_COUPLED */
+    /* per species: m1, s1, m2, s2, c in the scale of the returned
+     * temperatures; the component at the standard normal nodes (z1, z2) has
+     * LOGNORMAL: theta_v = e^{m1 + s1 z1}, theta_w = e^{m2 + s2 (r z1 +
+     *            sqrt(1 - r^2) z2)}, c = r;
+     * COUPLED:   theta_w = e^{m2 + s2 z2}, theta_v = e^{m1 + s1 z1}
+     *            (1 - lam + lam e^{s2 z2 - s2^2/2}), c = lam;
+     * m2, s2, c 0 without rotation (theta_v = e^{m1 + s1 z1}) */
     double param[GM_SUPERSTAT_MAX_SPECIES][5];
 } gm_superstat_result;
 
 /* Solves the HCS of mix (prepared; at most GM_SUPERSTAT_MAX_SPECIES
  * species) from the paper's HCS in T_tr, T_rot (T_tr[0] fixes the scale;
- * zeta_start its cooling rate).  On GM_OK: T_tr, T_rot (the state's
- * temperatures), a20, a02, a11 (NaN for a02, a11 of a species that does not
- * rotate), res.  GM_ENOCONV (arrays untouched, err says why): no root, a
- * root on the boundary, or more species than the limit.  GM_EBUDGET past
- * deadline (> 0, gm_clock_seconds), GM_ENOMEM. */
+ * zeta_start its cooling rate): in the log-normal family, and where that
+ * has no accepted root in the coupled one (res->family says which).  On GM_OK: T_tr, T_rot (the
+ * state's temperatures), a20, a02, a11 (NaN for a02, a11 of a species that does not rotate), res.
+ * GM_ENOCONV (arrays untouched, err says why): no root, a root on the boundary, or more species
+ * than the limit.  GM_EBUDGET past deadline (> 0, gm_clock_seconds), GM_ENOMEM. */
 int gm_superstat_hcs(const gm_mixture *mix, double deadline, double zeta_start, double *T_tr,
                      double *T_rot, double *a20, double *a02, double *a11, gm_superstat_result *res,
                      gm_error *err);
@@ -93,7 +111,7 @@ int gm_superstat_hcs(const gm_mixture *mix, double deadline, double zeta_start, 
  * (c over species k's components, d over species i's, A_ki the paper's
  * prefactor of the adiabatic drag of the pair, transport.h); for one
  * Maxwellian it is the paper's.  1/tau_v = nu_k - zeta/2 in the HCS. */
-double gm_superstat_drag(const gm_mixture *mix, size_t k,
+double gm_superstat_drag(const gm_mixture *mix, size_t k, int family,
                          const double param[GM_SUPERSTAT_MAX_SPECIES][5]);
 
 /* The precession's dephased fraction of rotating species k in the state
@@ -106,7 +124,7 @@ double gm_superstat_drag(const gm_mixture *mix, size_t k,
  * omega0_c = sqrt(2 theta_w,c / I_k), p() = gm_precession_dephased (S =
  * gamma + gamma_w, kappa as in extended.h).  For one Maxwellian it is the
  * served p. */
-double gm_superstat_dephased(const gm_mixture *mix, size_t k,
+double gm_superstat_dephased(const gm_mixture *mix, size_t k, int family,
                              const double param[GM_SUPERSTAT_MAX_SPECIES][5], double S,
                              double kappa);
 

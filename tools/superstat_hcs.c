@@ -4,8 +4,9 @@
  *
  * Prints one JSON line: whether the closure has an accepted root, and per
  * species its temperature ratios and cumulants beside the paper's (the
- * Maxwellian HCS it starts from), with the cooling rates.  A diagnostic of
- * a closure the served model does not use (superstat.h says why). */
+ * Maxwellian HCS it starts from), with the cooling rates, and the family
+ * of the root (superstat.h).  The served extended model's HCS where it has
+ * a root. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -69,17 +70,17 @@ int main(int argc, char **argv)
         gm_mixture_free(mix);
         return 0;
     }
-    printf("{\"accepted\":true,\"residual\":%.3g,\"fit_check\":%.3g,\"evaluations\":%d,\"zeta_"
-           "paper\":%.17g,"
-           "\"zeta\":%.17g,\"species\":[",
-           sr.residual, sr.fit_check, sr.evaluations, hr.cooling_rate, sr.cooling_rate);
+    printf("{\"accepted\":true,\"family\":\"%s\",\"residual\":%.3g,\"fit_check\":%.3g,"
+           "\"evaluations\":%d,\"zeta_paper\":%.17g,\"zeta\":%.17g,\"species\":[",
+           sr.family == GM_SUPERSTAT_COUPLED ? "coupled" : "lognormal", sr.residual, sr.fit_check,
+           sr.evaluations, hr.cooling_rate, sr.cooling_rate);
     for (size_t k = 0; k < n; k++) {
         int rot = mix->rotates[k];
         printf("%s{\"ratio\":%.17g,\"paper_ratio\":%.17g,\"rot_tr\":%.17g,\"paper_rot_tr\":%.17g,"
-               "\"a20\":%.6g,\"a02\":%.6g,\"a11\":%.6g,\"r\":%.6g}",
+               "\"a20\":%.6g,\"a02\":%.6g,\"a11\":%.6g,\"%s\":%.6g}",
                k ? "," : "", T_tr[k] / T_tr[0], P_tr[k] / P_tr[0], rot ? T_rot[k] / T_tr[k] : 0.0,
                rot ? P_rot[k] / P_tr[k] : 0.0, a20[k], rot ? a02[k] : 0.0, rot ? a11[k] : 0.0,
-               sr.param[k][4]);
+               sr.family == GM_SUPERSTAT_COUPLED ? "lam" : "r", sr.param[k][4]);
     }
     printf("]}\n");
     gm_mixture_free(mix);

@@ -3,9 +3,9 @@
 
     python3 tests/calibration/check.py BIN_DIR [HELDOUT.jsonl ...] [--min-fraction F]
 
-data/calibration/heldout.jsonl and heldout_seed3.jsonl to heldout_seed10.jsonl
+data/calibration/heldout.jsonl and heldout_seed3.jsonl to heldout_seed12.jsonl
 hold seeded simulations of mixtures drawn by the campaign's generator with
-other seeds (tools/calibration_campaign.py --seed 2 to 10): none of them is
+other seeds (tools/calibration_campaign.py --seed 2 to 12): none of them is
 in the map.  Each set is judged on its own.  For every simulated species, model
 and quantity, the service's meta.model estimate (the map interpolated at
 that mixture) must bracket the measured deviation within a factor 2 plus 2
@@ -36,7 +36,7 @@ for a in rest:
         args.append(a)
 BIN = args[0] if args else os.path.join(ROOT, "bin")
 HELD = args[1:] or [os.path.join(ROOT, "data", "calibration", name)
-                   for name in ["heldout.jsonl"] + ["heldout_seed%d.jsonl" % s for s in range(3, 11)]]
+                   for name in ["heldout.jsonl"] + ["heldout_seed%d.jsonl" % s for s in range(3, 13)]]
 
 TALLY = Tally(show_ok=False)
 check = TALLY.check

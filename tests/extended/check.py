@@ -86,6 +86,10 @@ CASES = {
     "Fig. 1 ternary": {"species": [sp("m1", 1, 1, 0.001), sp("m100", 100, 100 ** (1 / 3), 0.001),
                                    sp("m500", 500, 500 ** (1 / 3), 0.001)],
                        "restitution": {"normal": 0.5, "tangential": 0.5}},
+    "Fig. 2 at beta -0.5 (the coupled mixture of Maxwellians)": {
+        "species": [sp("m1", 1, 1, 0.001), sp("m100", 100, 100 ** (1 / 3), 0.001),
+                    sp("m500", 500, 500 ** (1 / 3), 0.001)],
+        "restitution": {"normal": 0.5, "tangential": -0.5}},
     "heavy rough tracer": {"species": [sp("gas", 1, 1, 0.01), sp("tr", 100, 2, 0)],
                            "restitution": {"normal": 0.9, "tangential": 0.5}},
     "per-pair binary, dilute": {"species": [sp("a", 1, 1, 0.02), sp("b", 3, 1.4, 0.01, inertia=0.3)],
@@ -101,7 +105,7 @@ SAME = {
                          "restitution": {"normal": 0.8, "tangential": 0.5}},
 }
 
-paths = set()
+paths, families = set(), set()
 for name, base in CASES.items():
     req = dict(base)
     req["times"] = TIMES
@@ -116,6 +120,7 @@ for name, base in CASES.items():
           rc2 == 0 and all(x["cooling_rate_tr"] == ex["cooling_rate"] for x in ex["species"]))
     th = memory_basis(req, ex)
     paths.add(closure_served(ex))
+    families.add(ex["meta"]["hcs"]["closure"])
     want = extended_taus(req, th, closure=ex if closure_served(ex) else None)
     worst = 0.0
     for k, (tau, tp, tq) in enumerate(want):
@@ -135,6 +140,8 @@ for name, base in CASES.items():
 
 check("the cases reach both HCS states of the extended model (the mixture of Maxwellians and "
       "the cumulant theory)", paths == {True, False}, str(paths))
+check("the cases reach both families of the mixture of Maxwellians (%s)" % sorted(families),
+      {"lognormal_mixture", "coupled_mixture"} <= families)
 
 for name, base in SAME.items():
     req = dict(base)

@@ -34,7 +34,7 @@ import mpmath
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from extended_ref import closure_params  # noqa: E402
+from extended_ref import closure_components, closure_family  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "lib"))
 from tally import Tally, granmix  # noqa: E402
@@ -267,20 +267,6 @@ C_NEEDED = sorted({e for psi in PSI.values() for e in psi})
 C_DOWN = sorted({d for e in C_NEEDED for d in itertools.product(*[range(x + 1) for x in e])})
 
 
-def components(s, rotates):
-    """(weight, theta_v, theta_w) of a species of a mixture-of-Maxwellians
-    answer: its 5 x 5 rule (5 without rotation), the parameters read back
-    from the answer (extended_ref.closure_params)."""
-    m1, s1, m2, s2, r = closure_params(s)
-    z, w = np.polynomial.hermite_e.hermegauss(5)
-    w = w / w.sum()
-    if not rotates:
-        return [(w[a], math.exp(m1 + s1 * z[a]), None) for a in range(5)]
-    rc = math.sqrt(1 - r * r)
-    return [(w[a] * w[b], math.exp(m1 + s1 * z[a]), math.exp(m2 + s2 * (r * z[a] + rc * z[b])))
-            for a in range(5) for b in range(5)]
-
-
 def closure_residuals(req, ans):
     """Largest |balance residual| / (xi <psi>) of a mixture-of-Maxwellians
     answer: for every species the productions of <E>, <E_w>, <E^2>, <E_w^2>
@@ -292,7 +278,7 @@ def closure_residuals(req, ans):
     xi = ans["cooling_rate"]
     rot = [s["T_rot"] is not None and req["species"][k].get("inertia", 0.4) > 0
            for k, s in enumerate(sp_)]
-    comps = [components(s, rot[k]) for k, s in enumerate(sp_)]
+    comps = [closure_components(s, closure_family(ans)) for s in sp_]
     worst = 0.0
     for k in range(n):
         G = dict.fromkeys(PSI, 0.0)
@@ -338,6 +324,12 @@ CASES = {
                                     "restitution": {"normal": 0.8, "tangential": 0.5}},
     "one species eps 0.5 beta 0.5 (a02 = 0.32)": {"species": [sp("g", 1, 1, 0.01)],
                                                   "restitution": {"normal": 0.5, "tangential": 0.5}},
+    "Fig. 2 at beta -0.5 (the coupled family: no log-normal root)": {
+        "species": [sp("m1", 1, 1, 0.001), sp("m100", 100, 100 ** (1 / 3), 0.001),
+                    sp("m500", 500, 500 ** (1 / 3), 0.001)],
+        "restitution": {"normal": 0.5, "tangential": -0.5}},
+    "one species eps 0.7 beta -0.5 (the coupled family)": {"species": [sp("g", 1, 1, 0.01)],
+                                                           "restitution": {"normal": 0.7, "tangential": -0.5}},
     "Fig. 1 (the cumulant theory's branch folds)": {
         "species": [sp("m1", 1, 1, 0.001), sp("m100", 100, 100 ** (1 / 3), 0.001),
                     sp("m500", 500, 500 ** (1 / 3), 0.001)],
@@ -347,7 +339,7 @@ CASES = {
 # Where the mixture of Maxwellians has a root it is the extended HCS
 # (docs/theory.md 6.9), the cumulant theory elsewhere: each answer is
 # checked against the balances of the state it says it is (its groups).
-paths = set()
+paths, families = set(), set()
 for name, req in CASES.items():
     rc, out = run("temperatures", dict(req, model="extended"))
     ans = json.loads(out)
@@ -357,6 +349,11 @@ for name, req in CASES.items():
         continue
     served = closure_served(ans)
     paths.add(served)
+    family = ans["meta"]["hcs"].get("closure")
+    families.add(family)
+    check("%s: meta.hcs.closure (%s) says what the groups say" % (name, family),
+          (family in ("lognormal_mixture", "coupled_mixture")) == served and
+          family in ("lognormal_mixture", "coupled_mixture", "cumulants", "maxwellian"))
     if served:
         w = closure_residuals(req, ans)
         check("%s: the answer solves the mixture of Maxwellians' balances of <E>, <E_w>, <E^2>, "
@@ -393,13 +390,13 @@ for name, req in CASES.items():
           "(worst %.1e), and the paper's estimate has no such group" % (name, worst),
           worst < 1e-12 and names_ok, "%.3g" % worst)
 
+check("the cases reach both families of the mixture of Maxwellians (%s)" % sorted(f for f in families if f),
+      {"lognormal_mixture", "coupled_mixture"} <= families)
 check("the cases reach both states (the mixture of Maxwellians, the cumulant theory)",
       paths == {True, False}, str(paths))
 
 # out of both theories' range: the paper's temperatures, a warning, no cumulants
-FIG = [sp("m1", 1, 1, 0.001), sp("m100", 100, 100 ** (1 / 3), 0.001), sp("m500", 500, 500 ** (1 / 3), 0.001)]
 OUT = {
-    "Fig. 2 at beta -0.5 (no solution)": {"species": FIG, "restitution": {"normal": 0.5, "tangential": -0.5}},
     "nearly smooth, beta -0.9 (no solution)": {"species": [sp("g", 1, 1, 0.01)],
                                                "restitution": {"normal": 0.9, "tangential": -0.9}},
     "heavy rough tracer (its ansatz negative for 1.1 % of it)": {

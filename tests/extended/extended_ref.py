@@ -42,16 +42,29 @@ def maxwell_dephased(c):
     return tot * h / 3
 
 
-def closure_params(s):
-    """(m1, s1, m2, s2, r) of a species of a mixture-of-Maxwellians answer
+def closure_family(ans):
+    """The family of a mixture-of-Maxwellians answer (meta.hcs.closure)."""
+    return ans["meta"]["hcs"]["closure"]
+
+
+def closure_params(s, family="lognormal_mixture"):
+    """(m1, s1, m2, s2, c) of a species of a mixture-of-Maxwellians answer
     (docs/theory.md 6.9), read back from its temperatures and cumulants.
-    The ansatz is its 5 x 5 rule (theta_v = e^(m1 + s1 z_a), theta_w =
-    e^(m2 + s2 (r z_a + r' z_b)), r' = (1 - r^2)^(1/2)), so its moments are
-    the rule's: with f(s) = sum_a w_a e^(s z_a), T_tr = e^m1 f(s1),
+    The ansatz is its 5 x 5 rule, so its moments are the rule's: with
+    f(s) = sum_a w_a e^(s z_a),
+    log-normal (c = r): theta_v = e^(m1 + s1 z_a), theta_w =
+    e^(m2 + s2 (r z_a + r' z_b)), r' = (1 - r^2)^(1/2); T_tr = e^m1 f(s1),
     1 + a20 = f(2 s1) / f(s1)^2, T_rot = e^m2 f(s2 r) f(s2 r'),
-    1 + a02 = f(2 s2 r) f(2 s2 r') / (f(s2 r) f(s2 r'))^2 and
-    1 + a11 = f(s1 + s2 r) / (f(s1) f(s2 r)).  Solved here (the closed forms
-    e^(s^2) hold only to the rule's truncation, 2e-3 at the widest spreads)."""
+    1 + a02 = f(2 s2 r) f(2 s2 r') / (f(s2 r) f(s2 r'))^2,
+    1 + a11 = f(s1 + s2 r) / (f(s1) f(s2 r));
+    coupled (c = lam): theta_w = e^(m2 + s2 z_b), theta_v = e^(m1 + s1 z_a)
+    (1 - lam + lam Y_b), Y_b = e^(s2 z_b - s2^2/2); with g1 = <Y>, g2 = <Y^2>
+    (rule averages), L1 = 1 - lam + lam g1: T_rot = e^m2 f(s2),
+    1 + a02 = f(2 s2) / f(s2)^2, 1 + a11 = ((1 - lam) f(s2) + lam e^(-s2^2/2)
+    f(2 s2)) / (f(s2) L1), 1 + a20 = f(2 s1) / f(s1)^2 ((1 - lam)^2 +
+    2 lam (1 - lam) g1 + lam^2 g2) / L1^2, T_tr = e^m1 f(s1) L1.
+    Solved here (the closed forms e^(s^2) hold only to the rule's truncation,
+    2e-3 to 7e-3 at the widest spreads)."""
     z, w = gh_prob(5)
 
     def f(x):
@@ -61,10 +74,25 @@ def closure_params(s):
         return brentq(lambda x: f(2 * x) / f(x) ** 2 - 1 - a, 1e-9, 5.0, xtol=1e-15, rtol=1e-15)
 
     c = s["cumulants"]
+    if s["T_rot"] is None or c["a02"] is None:
+        s1 = spread(c["a20"])
+        return math.log(s["T_tr"] / f(s1)), s1, 0.0, 0.0, 0.0
+    if family == "coupled_mixture":
+        s2 = spread(c["a02"])
+        g1 = f(s2) * math.exp(-s2 * s2 / 2)
+        g2 = f(2 * s2) * math.exp(-s2 * s2)
+
+        def a11_of(lam):
+            L1 = 1 - lam + lam * g1
+            return ((1 - lam) * f(s2) + lam * math.exp(-s2 * s2 / 2) * f(2 * s2)) / (f(s2) * L1) - 1
+
+        lam = brentq(lambda x: a11_of(x) - c["a11"], 0.0, 1.0, xtol=1e-16, rtol=1e-15)
+        L1 = 1 - lam + lam * g1
+        L2 = (1 - lam) ** 2 + 2 * lam * (1 - lam) * g1 + lam * lam * g2
+        s1 = spread((1 + c["a20"]) * L1 * L1 / L2 - 1)
+        return (math.log(s["T_tr"] / (f(s1) * L1)), s1, math.log(s["T_rot"] / f(s2)), s2, lam)
     s1 = spread(c["a20"])
     m1 = math.log(s["T_tr"] / f(s1))
-    if s["T_rot"] is None or c["a02"] is None:
-        return m1, s1, 0.0, 0.0, 0.0
 
     def spin(v):
         s2, r = v
@@ -81,18 +109,40 @@ def closure_params(s):
     return m1, s1, m2, s2, r
 
 
+def closure_components(s, family="lognormal_mixture"):
+    """(weight, theta_v, theta_w) of every component of a species of a
+    mixture-of-Maxwellians answer: its 5 x 5 rule (5 components, theta_w
+    None, without rotation), the parameters read back by closure_params."""
+    m1, s1, m2, s2, c = closure_params(s, family)
+    z, w = gh_prob(5)
+    if s["T_rot"] is None or s["cumulants"]["a02"] is None:
+        return [(w[a], math.exp(m1 + s1 * z[a]), None) for a in range(5)]
+    out = []
+    for a in range(5):
+        for b in range(5):
+            if family == "coupled_mixture":
+                tw = math.exp(m2 + s2 * z[b])
+                tv = math.exp(m1 + s1 * z[a]) * (1 - c + c * math.exp(s2 * z[b] - s2 * s2 / 2))
+            else:
+                tv = math.exp(m1 + s1 * z[a])
+                tw = math.exp(m2 + s2 * (c * z[a] + math.sqrt(1 - c * c) * z[b]))
+            out.append((w[a] * w[b], tv, tw))
+    return out
+
+
 def closure_tau_v(req, ans):
     """tau_v of every species when the HCS is the mixture of Maxwellians:
     the first-Sonine drag with that state as the reference,
     1/tau_v = sum_i A_ki <T_c (T_c/m_k + T_d/m_i)^(1/2)> / <T_c> - xi/2, the
-    averages over both particles' temperature spreads (5-point rule, as the
+    averages over both particles' components (the 5-point rules, as the
     ansatz is defined), A_ki = (m_ki/m_k) nu0_ki (1 + eps + q(1 + beta)/(1 + q))."""
     n, m, sig, dens, q, eps, beta, phi, s2 = pair_tables(req)
-    z, w = gh_prob(5)
-    par = [closure_params(s) for s in ans["species"]]
+    fam = closure_family(ans)
+    comp = [closure_components(s, fam) for s in ans["species"]]
     out = []
     for k in range(n):
-        Tk = np.exp(par[k][0] + par[k][1] * z)
+        wk = np.array([c[0] for c in comp[k]])
+        Tk = np.array([c[1] for c in comp[k]])
         nu = 0.0
         for i in range(n):
             mki = m[k] * m[i] / (m[k] + m[i])
@@ -103,29 +153,25 @@ def closure_tau_v(req, ans):
                 g2 = 1.0
             nu0 = 4 * math.sqrt(2 * math.pi) / 3 * dens[i] * ski ** 2 * g2
             A = mki / m[k] * nu0 * (1 + eps[k][i] + qki * (1 + beta[k][i]) / (1 + qki))
-            Ti = np.exp(par[i][0] + par[i][1] * z)
-            avg = np.sum(np.outer(w * Tk, w) * np.sqrt(Tk[:, None] / m[k] + Ti[None, :] / m[i]))
-            nu += A * avg / np.sum(w * Tk)
+            wi = np.array([c[0] for c in comp[i]])
+            Ti = np.array([c[1] for c in comp[i]])
+            avg = np.sum(np.outer(wk * Tk, wi) * np.sqrt(Tk[:, None] / m[k] + Ti[None, :] / m[i]))
+            nu += A * avg / np.sum(wk * Tk)
         out.append(1 / (nu - ans["cooling_rate"] / 2))
     return out
 
 
-def closure_dephased(req, s, k, c_of_omega0):
+def closure_dephased(req, s, k, c_of_omega0, family="lognormal_mixture"):
     """The dephased fraction over the mixture of Maxwellians: each component
     (theta_v, theta_w) precesses at its own |w| (Maxwellian at theta_w), its
     velocity correlation weighted by theta_v; c_of_omega0(w0) gives the
     argument of the Maxwellian fraction for a spin scale w0."""
     n, m, sig, dens, q, eps, beta, phi, s2 = pair_tables(req)
-    m1, s1, m2, sd2, r = closure_params(s)
-    z, w = gh_prob(5)
     inertia = q[k] * m[k] * sig[k] ** 2 / 4
     num = den = 0.0
-    for a in range(5):
-        for b in range(5):
-            tv = math.exp(m1 + s1 * z[a])
-            tw = math.exp(m2 + sd2 * (r * z[a] + math.sqrt(1 - r * r) * z[b]))
-            num += w[a] * w[b] * tv * maxwell_dephased(c_of_omega0(math.sqrt(2 * tw / inertia)))
-            den += w[a] * w[b] * tv
+    for wt, tv, tw in closure_components(s, family):
+        num += wt * tv * maxwell_dephased(c_of_omega0(math.sqrt(2 * tw / inertia)))
+        den += wt * tv
     return num / den
 
 
@@ -168,7 +214,8 @@ def extended_taus(req, th, xi_rot=None, closure=None):
         if closure is None:
             p = maxwell_dephased((g + gw) / b)
         else:
-            p = closure_dephased(req, closure["species"][k], k, lambda w: (g + gw) / (kappa * w))
+            p = closure_dephased(req, closure["species"][k], k, lambda w: (g + gw) / (kappa * w),
+                                 closure_family(closure))
         tau = (1 - 2 * p / 3) / (g + 2 * gw * p / 3)
         out.append((tau, tau / (1 - 2 * p / 3), tau * (1 - p) / (1 - 2 * p / 3)))
     return out

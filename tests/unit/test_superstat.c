@@ -4,8 +4,9 @@
  * integrals themselves (gm_cumulants_pair's Maxwellian column at every pair
  * of components, no polynomial form), and against a Monte-Carlo
  * average of the collision rule (gm_dsmc_collide) over particles drawn from
- * the continuous log-normal; its cumulants against the log-normal's closed
- * forms; then what it refuses, and why. */
+ * the continuous family (log-normal, and coupled where the log-normal has no
+ * root); its cumulants against the families' closed forms; then what it
+ * refuses, and why. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -54,6 +55,21 @@ static void normal_rule(double *z, double *w)
     gsl_integration_fixed_free(fw);
 }
 
+/* A rotating species' component at the standard normal values (za, zb) in
+ * the family of res (superstat.h's definition, written out again). */
+static void component(const gm_superstat_result *res, size_t k, double za, double zb, double *tv,
+                      double *tw)
+{
+    const double *p = res->param[k];
+    if (res->family == GM_SUPERSTAT_COUPLED) {
+        *tw = exp(p[2] + p[3] * zb);
+        *tv = exp(p[0] + p[1] * za) * (1 - p[4] + p[4] * exp(p[3] * zb - p[3] * p[3] / 2));
+    } else {
+        *tv = exp(p[0] + p[1] * za);
+        *tw = exp(p[2] + p[3] * (p[4] * za + sqrt(1 - p[4] * p[4]) * zb));
+    }
+}
+
 /* Every balance of the state res (for mix) from the exact pair integrals:
  * the largest |production + decay zeta moment| / (zeta moment). */
 static double worst_balance(const gm_mixture *mix, const gm_superstat_result *res)
@@ -71,7 +87,9 @@ static double worst_balance(const gm_mixture *mix, const gm_superstat_result *re
          * weight on its first node only, the whole of it */
         cw[a] = rot ? w[ia] * w[ib] : (ib == 0 ? w[ia] : 0.0);
         ct[a] = exp(p[0] + p[1] * z[ia]);
-        cr[a] = rot ? exp(p[2] + p[3] * (p[4] * z[ia] + sqrt(1 - p[4] * p[4]) * z[ib])) : 1.0;
+        cr[a] = 1.0;
+        if (rot)
+            component(res, k, z[ia], z[ib], &ct[a], &cr[a]);
     }
     /* the Maxwellian column of gm_cumulants_pair, bit for bit
      * (test_maxwell_column), at each pair of components' temperatures */
@@ -108,7 +126,10 @@ static double worst_balance(const gm_mixture *mix, const gm_superstat_result *re
     return worst;
 }
 
-static void solve_and_check(gm_mixture *mix, double tolerance)
+/* Solves mix, checks the state's balances from the exact integrals and
+ * its cumulants against the family's closed forms (to rel_moments: the
+ * rule's truncation), and that it is of the family expected. */
+static void solve_and_check(gm_mixture *mix, double tolerance, int family, double rel_moments)
 {
     size_t n = mix->n;
     double T_tr[GM_SUPERSTAT_MAX_SPECIES], T_rot[GM_SUPERSTAT_MAX_SPECIES], zeta;
@@ -120,22 +141,39 @@ static void solve_and_check(gm_mixture *mix, double tolerance)
     assert_int_equal(gm_superstat_hcs(mix, 0, zeta, T_tr, T_rot, a20, a02, a11, &res, &err), GM_OK);
     assert_true(res.residual < GM_SUPERSTAT_TOLERANCE);
     assert_rel(T_tr[0], 1.0, 0.0); /* the requested scale, exactly */
+    assert_int_equal(res.family, family);
     double worst = worst_balance(mix, &res);
-    printf("  %zu species: balances from the exact integrals hold to %.2g\n", n, worst);
+    printf("  %zu species, family %d: balances from the exact integrals hold to %.2g\n", n,
+           res.family, worst);
     assert_true(worst < tolerance);
+    if (family == GM_SUPERSTAT_COUPLED) {
+        /* a02 = e^{s2^2} - 1, a11 = lam a02, 1 + a20 = e^{s1^2} (1 + lam^2
+         * a02), T_w = e^{m2 + s2^2/2}, T_v = e^{m1 + s1^2/2} */
+        for (size_t k = 0; k < n; k++) {
+            const double *p = res.param[k];
+            assert_true(p[4] > 0 && p[4] < GM_SUPERSTAT_LAM_MAX);
+            double A02 = exp(p[3] * p[3]) - 1;
+            assert_rel(1 + a02[k], 1 + A02, rel_moments);
+            assert_rel(1 + a11[k], 1 + p[4] * A02, rel_moments);
+            assert_rel(1 + a20[k], exp(p[1] * p[1]) * (1 + p[4] * p[4] * A02), rel_moments);
+            assert_rel(T_tr[k], exp(p[0] + p[1] * p[1] / 2), rel_moments);
+            assert_rel(T_rot[k], exp(p[2] + p[3] * p[3] / 2), rel_moments);
+        }
+        return;
+    }
     /* the log-normal's moments: <theta^2>/<theta>^2 = exp(s^2) and
      * <theta_v theta_w>/(<theta_v><theta_w>) = exp(r s1 s2); the 5-point
      * rule integrates them to 1e-5 and 2e-4 at Fig. 1's largest spreads
      * (s1 = 0.47, s2 = 0.76): its own truncation, not the solver's */
     for (size_t k = 0; k < n; k++) {
         const double *p = res.param[k];
-        assert_rel(1 + a20[k], exp(p[1] * p[1]), 5e-4);
-        assert_rel(T_tr[k], exp(p[0] + p[1] * p[1] / 2), 5e-4);
+        assert_rel(1 + a20[k], exp(p[1] * p[1]), rel_moments);
+        assert_rel(T_tr[k], exp(p[0] + p[1] * p[1] / 2), rel_moments);
         if (!mix->rotates[k])
             continue;
-        assert_rel(1 + a02[k], exp(p[3] * p[3]), 5e-4);
-        assert_rel(1 + a11[k], exp(p[4] * p[1] * p[3]), 5e-4);
-        assert_rel(T_rot[k], exp(p[2] + p[3] * p[3] / 2), 5e-4);
+        assert_rel(1 + a02[k], exp(p[3] * p[3]), rel_moments);
+        assert_rel(1 + a11[k], exp(p[4] * p[1] * p[3]), rel_moments);
+        assert_rel(T_rot[k], exp(p[2] + p[3] * p[3] / 2), rel_moments);
     }
 }
 
@@ -143,7 +181,7 @@ static void test_one_species_state(void **state)
 {
     (void)state;
     gm_mixture *mix = fixture_one(0.5, 0.5, 0.4);
-    solve_and_check(mix, 1e-7);
+    solve_and_check(mix, 1e-7, GM_SUPERSTAT_LOGNORMAL, 5e-4);
     gm_mixture_free(mix);
 }
 
@@ -151,7 +189,7 @@ static void test_fig1_state(void **state)
 {
     (void)state;
     gm_mixture *mix = fixture_fig1();
-    solve_and_check(mix, 1e-7);
+    solve_and_check(mix, 1e-7, GM_SUPERSTAT_LOGNORMAL, 5e-4);
     gm_mixture_free(mix);
 }
 
@@ -161,15 +199,14 @@ static void test_fig1_state(void **state)
  * in the moments, is far below the sampling error); the production of psi
  * per particle is n sigma^2 g2 * 4 pi * E[max(g.e, 0) (psi' - psi)], e
  * uniform on the sphere. */
-static void test_balances_against_collision_rule(void **state)
+static void balances_against_collision_rule(double eps, double beta, int family)
 {
-    (void)state;
-    gm_mixture *mix = fixture_one(0.5, 0.5, 0.4);
+    gm_mixture *mix = fixture_one(eps, beta, 0.4);
     double T_tr[1], T_rot[1], zeta, a20[1], a02[1], a11[1];
     paper_hcs(mix, T_tr, T_rot, &zeta);
     gm_superstat_result res;
     assert_int_equal(gm_superstat_hcs(mix, 0, zeta, T_tr, T_rot, a20, a02, a11, &res, NULL), GM_OK);
-    const double *p = res.param[0];
+    assert_int_equal(res.family, family);
     double m = mix->mass[0], sigma = mix->diameter[0];
     double I = mix->inertia[0] * m * sigma * sigma / 4.0;
     gm_dsmc_pair pair;
@@ -182,8 +219,7 @@ static void test_balances_against_collision_rule(void **state)
         double th[2], tw[2];
         for (int j = 0; j < 2; j++) {
             double za = gm_rng_normal(&r), zb = gm_rng_normal(&r);
-            th[j] = exp(p[0] + p[1] * za);
-            tw[j] = exp(p[2] + p[3] * (p[4] * za + sqrt(1 - p[4] * p[4]) * zb));
+            component(&res, 0, za, zb, &th[j], &tw[j]);
         }
         double v1[3], v2[3], w1[3], w2[3], e[3];
         double un = mc_pair_state(&r, th[0] / m, th[1] / m, sqrt(tw[0] / I), sqrt(tw[1] / I), v1,
@@ -223,6 +259,21 @@ static void test_balances_against_collision_rule(void **state)
     assert_true(worst < 4.5);
 }
 
+static void test_balances_against_collision_rule(void **state)
+{
+    (void)state;
+    balances_against_collision_rule(0.5, 0.5, GM_SUPERSTAT_LOGNORMAL);
+}
+
+/* eps = 0.7, beta = -0.5: the log-normal has no root (its spin spread
+ * would need a correlation beyond 1); the coupled family's, drawn from its
+ * own continuous form */
+static void test_coupled_against_collision_rule(void **state)
+{
+    (void)state;
+    balances_against_collision_rule(0.7, -0.5, GM_SUPERSTAT_COUPLED);
+}
+
 /* The polynomial form's input: the Maxwellian column, bit for bit. */
 static void test_maxwell_column(void **state)
 {
@@ -243,24 +294,39 @@ static void test_maxwell_column(void **state)
 }
 
 /* Fig. 2 at beta = -0.5: the light species would need its two
- * temperatures more correlated than the family allows; no root, said so,
- * and the arrays left as they were. */
-static void test_no_root_is_refused(void **state)
+ * temperatures more correlated than the log-normal allows (simulated a20
+ * 0.05, a02 2.3, a11 0.30: r = 1.09); the coupled family holds such a
+ * state (lam = 0.13), and its root balances like the others. */
+static void test_fig2_coupled(void **state)
 {
     (void)state;
     gm_mixture *mix = fixture_fig1();
     gm_mixture_set_restitution(mix, 0.5, -0.5, NULL);
     gm_mixture_prepare(mix, NULL);
-    double T_tr[3], T_rot[3], zeta, a[9] = {0};
+    /* 1e-2: the 5-point rule's truncation of e^{2 s2 z} at the light
+     * species' spread s2 = 0.93 (its 1 + a02 is 0.67 % below the
+     * continuous family's; the balances themselves hold to 1e-11) */
+    solve_and_check(mix, 1e-7, GM_SUPERSTAT_COUPLED, 1e-2);
+    gm_mixture_free(mix);
+}
+
+/* Nearly smooth spheres (eps = 0.9, beta = -0.9): a negative a20 (flatter
+ * than a Gaussian), which no mixture of Maxwellians holds; no root in
+ * either family, said so, and the arrays left as they were. */
+static void test_no_root_is_refused(void **state)
+{
+    (void)state;
+    gm_mixture *mix = fixture_one(0.9, -0.9, 0.4);
+    double T_tr[1], T_rot[1], zeta, a[3] = {0};
     paper_hcs(mix, T_tr, T_rot, &zeta);
-    double keep[3];
-    memcpy(keep, T_tr, sizeof keep);
+    double keep[2] = {T_tr[0], T_rot[0]};
     gm_superstat_result res;
     gm_error err;
-    assert_int_equal(gm_superstat_hcs(mix, 0, zeta, T_tr, T_rot, a, a + 3, a + 6, &res, &err),
+    assert_int_equal(gm_superstat_hcs(mix, 0, zeta, T_tr, T_rot, a, a + 1, a + 2, &res, &err),
                      GM_ENOCONV);
-    assert_non_null(strstr(err.message, "no root"));
-    assert_memory_equal(keep, T_tr, sizeof keep);
+    assert_non_null(strstr(err.message, "log-normal, no root"));
+    assert_non_null(strstr(err.message, "coupled, no root"));
+    assert_true(keep[0] == T_tr[0] && keep[1] == T_rot[0]);
     gm_mixture_free(mix);
 }
 
@@ -298,7 +364,9 @@ int main(void)
         cmocka_unit_test(test_one_species_state),
         cmocka_unit_test(test_fig1_state),
         cmocka_unit_test(test_balances_against_collision_rule),
+        cmocka_unit_test(test_coupled_against_collision_rule),
         cmocka_unit_test(test_maxwell_column),
+        cmocka_unit_test(test_fig2_coupled),
         cmocka_unit_test(test_no_root_is_refused),
         cmocka_unit_test(test_limits),
     };
