@@ -3,7 +3,8 @@
  *
  * Each species' distribution of velocity and spin is a superposition of
  * product Maxwellians M(v; theta_v) M(w; theta_w) whose two temperatures
- * are spread log-normally and correlated:
+ * are spread log-normally and correlated (or, where that family has no
+ * root, coupled: GM_SUPERSTAT_COUPLED below):
  *
  *   f_k = int N(log theta_v, log theta_w; m1, m2, s1, s2, r) M(v) M(w),
  *
@@ -22,8 +23,9 @@
  * keeps the simulated fourth moments finite.  Near the Maxwellian it is the
  * first Sonine theory (a20 = exp(s1^2) - 1 ...).  What it cannot describe:
  * a negative cumulant (a mixture of Gaussians is never flatter than one),
- * and a11^2 > a20 a02 (the correlation of two temperatures is bounded);
- * there it has no root.
+ * and a11^2 > a20 a02 (the correlation of two temperatures is bounded; the
+ * log-normal family stops earlier, at ln(1 + a11) = s1 s2, the coupled one
+ * below reaches the bound); there it has no root.
  *
  * It is the served extended model's HCS wherever it has a root (with its own
  * drag and dephasing below); it was adopted after passing conditions fixed

@@ -435,7 +435,8 @@ def main():
                 "paper's model and for the extended model (`\"model\": \"extended\"`, "
                 "docs/theory.md; in the HCS its temperatures are those of a non-Maxwellian "
                 "HCS: the mixture of Maxwellians of section 6.9 where it has a root (here "
-                "Fig. 1, Fig. 2b), the cumulant theory of section 6.7 where that has one, "
+                "Fig. 1 and Fig. 2b in its log-normal family, Fig. 2 in its coupled one), "
+                "the cumulant theory of section 6.7 where that has one, "
                 "the paper's otherwise), and in "
                 "brackets that "
                 "deviation in units of its statistical error.  No parameter of either model "
@@ -657,9 +658,8 @@ below:
   collisions relax it at its larger spins, so its velocity and spin are
   correlated, which the Maxwellian closure of both models leaves out (the
   answer warns).  The 33 % at 10 tau0 above is inside that relaxation.
-  Every other case's largest MSD deviation moves by at most 2.2 points
-  between the two comparison points (most by under 1), except Fig. 2's
-  extended one, from +3.5 % to -3.9 %.
+  Every other case's largest MSD deviation moves by at most 2.4 points
+  between the two comparison points (most by under 1).
 - **A host that does not cool** (elastic and perfectly rough among itself,
   a heavy rough tracer whose pair with it dissipates): the tracer's steady
   state is within 0.5 % (T_rot/T_tr), its MSD within 2.8 % (paper) and
@@ -667,9 +667,8 @@ below:
 - **The cumulant theory of the temperatures** (rows "a20[..]" etc. give
   the extended model's cumulants beside the simulation's, and the
   orientation b the theory leaves out): where the cumulants are small it
-  moves the temperature ratios onto the simulation, e.g. Fig. 2 at
-  beta = 0.9 from +7.5 % (paper) to -3.0 %, eps = 1 with beta = 0 from
-  -3.6 % to +1.8 %, Fig. 4 from -3.6 % to +1.5 %.  At the first
+  moves the temperature ratios onto the simulation, e.g. eps = 1 with
+  beta = 0 from -3.6 % to +1.8 %, Fig. 4 from -3.6 % to +1.5 %.  At the first
   time shown (t about tau0/100) the simulation still carries its
   Maxwellian start at the paper's temperatures, so those early rows favour
   the paper.  The heavy rough tracer keeps the paper's temperatures
@@ -680,25 +679,27 @@ below:
   tracer the orientation theory predicts -0.027 against the simulated
   -0.024, and is used).
 - **Strong inelasticity and large mass ratios** (Fig. 1 and Fig. 2,
-  eps = 0.5, phi = 0.31): temperature ratios off by 2-31 % (the same in
-  both models: the light species' cumulants are beyond the cumulant
-  theory's range, so the extended model keeps the paper's temperatures and
-  warns), the gas cools 7-12 % faster than predicted.  The Green-Kubo D, measured while the temperatures are still
-  the theory's, is within 2.7 % of the extended model (paper: up to 19 %);
-  the MSD of the light species of Fig. 1 at t = 10^4 is 26.8 % (paper) and
-  12.3 % (extended) below, the rest being its temperature (9-12 % colder than
-  the theory).  At beta = -0.5 the light species' T_rot/T_tr is 31 % below
-  the Maxwellian value: it settles there within ~40 tau0 and stays (a
-  steady state of the simulation, not a transient).  The measured
-  cumulants say why: the light species' a02 is 0.9 (Fig. 1) and about 2
-  (Fig. 2), a strongly non-Gaussian spin distribution that no low-order
-  Sonine expansion describes (docs/theory.md 6.5).  The exponent of its
-  power-law spin tail (rows "spin tail exponent", docs/theory.md 6.8) is
-  4.67 (Fig. 1) and 2.94 (Fig. 2), at or past mu = 4, exactly where the
-  cumulant theory has its pole (the answer warns).  With the simulated
-  cumulants inserted, the same temperature balances reproduce these
-  temperature ratios to 0.3-3.6 points: what is missing is a prediction
-  of a20 and a11, not of the balances.
+  eps = 0.5, phi = 0.31): the paper's temperature ratios are off by 2-31 %
+  and the gas cools 6-12 % faster than it predicts.  The measured cumulants
+  say why: the light species' a02 is 0.9 (Fig. 1) and about 2 (Fig. 2), a
+  strongly non-Gaussian spin distribution that no low-order Sonine
+  expansion describes (docs/theory.md 6.5); the exponent of its power-law
+  spin tail (rows "spin tail exponent", docs/theory.md 6.8) is 4.67
+  (Fig. 1) and 2.94 (Fig. 2), at or past mu = 4, the cumulant theory's
+  pole (the answer warns).  The extended model's mixture of Maxwellians
+  (docs/theory.md 6.9), a spread of temperatures that holds such a tail,
+  has a root for all three: Fig. 1's ratios go to -4.7 % (cooling +2.9 %,
+  the light species' MSD at t = 10^4 from -26.8 % to -6.6 %), Fig. 2 at
+  beta = 0.9 from +7.5 % to -0.9 %, and at beta = -0.5, where the
+  light species' T_rot/T_tr settles 31 % below the Maxwellian value within
+  ~40 tau0 and stays (a steady state of the simulation, not a transient),
+  the coupled family puts it at -5.8 % and every other ratio within 1.5 %
+  at t = 10^4 (cooling -11.8 % -> -0.2 %, light MSD -13.6 % -> +1.6 %);
+  the larger deviations of that case in the summary are at t = 102, while
+  the simulation is still relaxing from its start at the paper's
+  temperatures.  Its cumulants, fitted to nothing, land near the simulated
+  ones (rows a20, a02, a11).  The Green-Kubo D is within 7.1 % of the
+  extended model in all three (Fig. 2: 2.6 %; paper: up to 19 %).
 - **eps = 1, beta = 0** and **nearly smooth particles** (beta = -0.9):
   T_rot/T_tr within 1-4 % even at T_rot/T_tr = 53; both models' MSD and D
   within 3.2 %.
