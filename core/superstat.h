@@ -78,7 +78,7 @@
 typedef struct gm_superstat_result {
     double cooling_rate; /* zeta of the state */
     double residual;     /* the balances' largest relative miss (2-norm) */
-    double largest_r;    /* max |r| over the rotating species */
+    double largest_r;    /* max |r| (lam, coupled) over the rotating species */
     int evaluations;     /* of the balances */
     double fit_check;    /* the pair integrals' polynomial form: largest relative miss */
     int family;          /* GM_SUPERSTAT_LOGNORMAL or GM_SUPERSTAT_COUPLED */

@@ -259,6 +259,15 @@
     tr.append(td);
   }
 
+  /* meta.hcs.closure of the extended model: the state its HCS is
+   * (docs/theory.md 6.9) */
+  const CLOSURES = {
+    lognormal_mixture: 'a mixture of Maxwellians (log-normal spread)',
+    coupled_mixture: 'a mixture of Maxwellians (velocity coupled to spin)',
+    cumulants: 'the cumulant theory',
+    maxwellian: 'Maxwellian',
+  };
+
   function showResults(res) {
     const body = $('results-body');
     body.replaceChildren();
@@ -278,7 +287,8 @@
     const m = res.meta || {};
     $('summary').textContent = 'cooling rate ξ = ' + fmt(res.cooling_rate) + ', τ0 = ' +
       fmt(res.tau0) + ', packing fraction φ = ' + fmt(m.packing_fraction) + ', method ' +
-      (m.method || '?') + (m.hcs ? ', HCS in ' + m.hcs.iterations + ' iterations' : '');
+      (m.method || '?') + (m.hcs ? ', HCS in ' + m.hcs.iterations + ' iterations' : '') +
+      (m.hcs && m.hcs.closure ? ', HCS state: ' + (CLOSURES[m.hcs.closure] || m.hcs.closure) : '');
     const w = $('warnings');
     w.replaceChildren();
     for (const text of m.warnings || []) {

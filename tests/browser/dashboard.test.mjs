@@ -265,6 +265,19 @@ test('the expected model deviation is shown beside the numbers, and a simulation
   await page.click('#compute');
   await page.waitForSelector('#status[data-state="done"]');
   assert.match(await page.textContent('#model-note'), /model "extended"/);
+  // the summary names the extended HCS's state, as meta.hcs.closure does
+  const reqExt = await page.evaluate(() => JSON.parse(document.querySelector('#curl-text')
+    .textContent.split("-d '")[1].split("' \\")[0]));
+  const ext = (await api('/v1/msd', reqExt)).doc;
+  const stateNames = {
+    lognormal_mixture: 'a mixture of Maxwellians (log-normal spread)',
+    coupled_mixture: 'a mixture of Maxwellians (velocity coupled to spin)',
+    cumulants: 'the cumulant theory',
+    maxwellian: 'Maxwellian',
+  };
+  assert.ok(ext.meta.hcs.closure in stateNames, ext.meta.hcs.closure);
+  assert.ok((await page.textContent('#summary')).includes('HCS state: ' +
+    stateNames[ext.meta.hcs.closure]), await page.textContent('#summary'));
   await page.click('#check-sim');
   await page.waitForSelector('#sim-status[data-state="done"]', { timeout: 60000 });
   const legend = await page.$$eval('#msd-plot .u-legend .u-label', (ls) => ls.map((l) => l.textContent));
