@@ -37,6 +37,9 @@ import sys
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from tracer_check import pair_constants  # noqa: E402  (the one copy of the pair constants)
+
 BIN = sys.argv[1] if len(sys.argv) > 1 else "bin"
 N = int(sys.argv[sys.argv.index("--samples") + 1]) if "--samples" in sys.argv else 400000
 SEEDS = ([int(x) for x in sys.argv[sys.argv.index("--seeds") + 1].split(",")]
@@ -81,17 +84,10 @@ def productions(smp, T_par, T_perp, T_rot, Tg, Tgr, k_spin=None):
     means.  T_par is the temperature along the spin at large spins; with
     k_spin it relaxes to T_perp at small ones: T_par(y) = T_perp + (T_par -
     T_perp)(1 - e^{-k y}), y = I w^2 / (3 T_rot)."""
-    m, s, q = TR["m"], TR["s"], TR["q"]
-    mg, sg, qg = GAS["m"], GAS["s"], GAS["q"]
-    I, Ig = q * m * s * s / 4, qg * mg * sg * sg / 4
-    s_ki = (s + sg) / 2
-    phi = math.pi / 6 * GAS["n"] * sg ** 3
-    g2 = 1 / (1 - phi) + s * sg * math.pi * GAS["n"] * sg ** 2 / (4 * s_ki * (1 - phi) ** 2)
+    m, s, mg, sg = TR["m"], TR["s"], GAS["m"], GAS["s"]
+    pc = pair_constants(TR, GAS, EPS, BETA)
+    I, Ig, s_ki, g2, alpha, eta = (pc[x] for x in ("I", "Ig", "s_ki", "g2", "alpha", "eta"))
     rate = GAS["n"] * s_ki ** 2 * g2 * 4 * math.pi
-    m_ki = m * mg / (m + mg)
-    q_ki = q * qg * (m + mg) / (q * m + qg * mg)
-    alpha = m_ki * (1 + EPS)
-    eta = m_ki * q_ki * (1 + BETA) / (1 + q_ki)
     W = math.sqrt(T_rot / I) * smp.zw
     wh = W / np.linalg.norm(W, axis=1)[:, None]
     zpar = np.sum(smp.zv * wh, axis=1)[:, None] * wh

@@ -43,6 +43,22 @@ TR = dict(m=100.0, s=2.0, q=0.4)
 EPS, BETA = 0.9, 0.5
 
 
+def pair_constants(tr, gas, eps, beta):
+    """The tracer-gas pair's constants of the collision rule (docs/theory.md):
+    the inertias, the contact distance, the contact value g2 of the pair
+    correlation (gas of density gas["n"], tracer at zero density), and the
+    normal and tangential impulse factors at restitution eps, beta."""
+    m, s, q = tr["m"], tr["s"], tr["q"]
+    mg, sg, qg = gas["m"], gas["s"], gas["q"]
+    s_ki = (s + sg) / 2
+    phi = math.pi / 6 * gas["n"] * sg ** 3
+    m_ki = m * mg / (m + mg)
+    q_ki = q * qg * (m + mg) / (q * m + qg * mg)
+    return dict(I=q * m * s * s / 4, Ig=qg * mg * sg * sg / 4, s_ki=s_ki,
+                g2=1 / (1 - phi) + s * sg * math.pi * gas["n"] * sg ** 2 / (4 * s_ki * (1 - phi) ** 2),
+                alpha=m_ki * (1 + eps), eta=m_ki * q_ki * (1 + beta) / (1 + q_ki))
+
+
 def granmix(endpoint, req):
     p = subprocess.run([os.path.join(BIN, "granmix"), endpoint], input=json.dumps(req),
                        capture_output=True, text=True)
@@ -99,17 +115,11 @@ def mean_rel_speed(V):
 
 
 def monte_carlo(T_tr, T_rot, times, rng):
-    m, s, q = TR["m"], TR["s"], TR["q"]
-    mg, sg, qg = GAS["m"], GAS["s"], GAS["q"]
-    I, Ig = q * m * s * s / 4, qg * mg * sg * sg / 4
-    s_ki = (s + sg) / 2
-    phi = math.pi / 6 * GAS["n"] * sg ** 3
-    g2 = 1 / (1 - phi) + s * sg * math.pi * GAS["n"] * sg ** 2 / (4 * s_ki * (1 - phi) ** 2)
+    m, s = TR["m"], TR["s"]
+    mg, sg = GAS["m"], GAS["s"]
+    pc = pair_constants(TR, GAS, EPS, BETA)
+    I, Ig, s_ki, g2, alpha, eta = (pc[x] for x in ("I", "Ig", "s_ki", "g2", "alpha", "eta"))
     pref = GAS["n"] * s_ki ** 2 * g2 * math.pi
-    m_ki = m * mg / (m + mg)
-    q_ki = q * qg * (m + mg) / (q * m + qg * mg)
-    alpha = m_ki * (1 + EPS)
-    eta = m_ki * q_ki * (1 + BETA) / (1 + q_ki)
     N = N_TR
     V = rng.normal(0, math.sqrt(T_tr / m), (N, 3))
     W = rng.normal(0, math.sqrt(T_rot / I), (N, 3))
@@ -192,13 +202,8 @@ def monte_carlo(T_tr, T_rot, times, rng):
 
 def extended_tau(T_tr, T_rot, tau_v):
     m, s, q = TR["m"], TR["s"], TR["q"]
-    mg, sg, qg = GAS["m"], GAS["s"], GAS["q"]
-    s_ki = (s + sg) / 2
-    phi = math.pi / 6 * GAS["n"] * sg ** 3
-    g2 = 1 / (1 - phi) + s * sg * math.pi * GAS["n"] * sg ** 2 / (4 * s_ki * (1 - phi) ** 2)
-    m_ki = m * mg / (m + mg)
-    q_ki = q * qg * (m + mg) / (q * m + qg * mg)
-    eta = m_ki * q_ki * (1 + BETA) / (1 + q_ki)
+    pc = pair_constants(TR, GAS, EPS, BETA)
+    s_ki, g2, eta = pc["s_ki"], pc["g2"], pc["eta"]
     kappa = math.pi / 3 * s / m * eta * GAS["n"] * s_ki ** 2 * g2
     nu = 4 * math.sqrt(2 * math.pi) / 3 * GAS["n"] * s_ki ** 2 * g2 * math.sqrt(T_tr / m + 1.0)
     gamma_w = nu * eta / (m * q)  # no cooling here: no xi/2
