@@ -278,6 +278,12 @@ superstat-check: $(BUILD)/tools/superstat_hcs
 	$(BUILD)/tools/superstat_hcs 0.5 0.9 "$(SUPERSTAT_FIG1)"
 	python3 tools/superstat_map.py $(BUILD)/tools/superstat_hcs data/calibration/map.jsonl \
 	  data/calibration/map_deviations.json
+# make test compiles every benchmark and check program, so that none falls
+# behind an interface it calls without a red test saying so.
+AUX_PROGS := $(BUILD)/bench/bench $(BUILD)/bench/dsmc_bench $(BUILD)/bench/metrics_bench \
+             $(BUILD)/bench/model_cost $(BUILD)/bench/extended_cost \
+             $(BUILD)/tools/hcs_given_cumulants $(BUILD)/tools/superstat_hcs
+test: $(AUX_PROGS)
 # ---- end of benchmarks ----------------------------------------------------------
 
 # ---- simulation (core/dsmc.c) -----------------------------------------

@@ -18,13 +18,19 @@
 /* The extended model's HCS state (docs/theory.md 6.9): a mixture of
  * Maxwellians in one of its two families, the cumulant theory, or a
  * Maxwellian (equilibrium, or the paper's temperatures kept). */
-static const char *hcs_closure_name(const gm_scene *s)
+static const char *hcs_closure_name(gm_hcs_state state)
 {
-    if (s->superstat)
-        return s->superstat_family == GM_SUPERSTAT_COUPLED ? "coupled_mixture"
-                                                           : "lognormal_mixture";
-    if (s->a20 != NULL && !gm_mixture_conserves_energy(s->mix))
+    switch (state) {
+    case GM_HCS_LOGNORMAL_MIXTURE:
+        return "lognormal_mixture";
+    case GM_HCS_COUPLED_MIXTURE:
+        return "coupled_mixture";
+    case GM_HCS_CUMULANTS:
         return "cumulants";
+    case GM_HCS_EQUILIBRIUM: /* Maxwellians at one temperature, exactly */
+    case GM_HCS_MAXWELLIAN:
+        break;
+    }
     return "maxwellian";
 }
 
@@ -150,7 +156,7 @@ static int gm_returns(gm_endpoint endpoint, int q)
 static void gm_model_estimates(const gm_scene *s, gm_cal_estimate *est, double *groups)
 {
     for (size_t k = 0; k < s->mix->n; k++) {
-        gm_calibration_groups(s->mix, k, s->T_tr, s->T_rot, s->superstat,
+        gm_calibration_groups(s->mix, k, s->T_tr, s->T_rot, gm_hcs_is_mixture(s->hcs_state),
                               s->hcs_shift != NULL ? s->hcs_shift[k] : 0.0,
                               groups + k * GM_CAL_GROUPS);
         gm_calibration_estimate((int)s->model, groups + k * GM_CAL_GROUPS, &est[k]);
@@ -313,7 +319,7 @@ static void gm_render_meta(const gm_request *req, gm_buf *b)
         gm_json_put_double(b, s->relaxation_time);
         if (s->model == GM_MODEL_EXTENDED) {
             gm_json_put_key(b, "closure", 0);
-            gm_json_put_string(b, hcs_closure_name(s));
+            gm_json_put_string(b, hcs_closure_name(s->hcs_state));
         }
         gm_buf_putc(b, '}');
     } else {

@@ -76,7 +76,8 @@ int main(int argc, char **argv)
             gm_cal_estimate est;
             double t2 = gm_clock_seconds();
             for (size_t k = 0; k < s->mix->n; k++) {
-                gm_calibration_groups(s->mix, k, s->T_tr, s->T_rot, s->superstat, g);
+                gm_calibration_groups(s->mix, k, s->T_tr, s->T_rot, gm_hcs_is_mixture(s->hcs_state),
+                                      s->hcs_shift != NULL ? s->hcs_shift[k] : 0.0, g);
                 gm_calibration_estimate((int)s->model, g, &est);
             }
             double t3 = gm_clock_seconds();

@@ -227,6 +227,13 @@ static void extended_warnings(gm_scene *s, size_t k, const ext_memory *em)
                       species_label(s, k, label));
 }
 
+/* The superstat.h family of a mixture state (the log-normal's otherwise,
+ * where the parameters are not read). */
+static int superstat_family(gm_hcs_state state)
+{
+    return state == GM_HCS_COUPLED_MIXTURE ? GM_SUPERSTAT_COUPLED : GM_SUPERSTAT_LOGNORMAL;
+}
+
 /* The extended model in the HCS: the velocity memory with the precession
  * about the spin (extended.h); the closed-form MSD then uses its tau_v. */
 static void extended_memory(gm_scene *s, double *tau_par, double *tau_perp, double *f_par)
@@ -238,8 +245,9 @@ static void extended_memory(gm_scene *s, double *tau_par, double *tau_perp, doub
          * the non-Maxwellian HCS has one; isotropic otherwise */
         double b = s->orientation != NULL && isfinite(s->orientation[k]) ? s->orientation[k] : 0.0;
         extended_species(mix, k, s->T_tr, s->T_rot, s->cooling_rate_rot[k], s->tau_v[k], b, 1,
-                         s->superstat ? (const double(*)[5])s->superstat_param : NULL,
-                         s->superstat_family, &em);
+                         gm_hcs_is_mixture(s->hcs_state) ? (const double(*)[5])s->superstat_param
+                                                         : NULL,
+                         superstat_family(s->hcs_state), &em);
         extended_warnings(s, k, &em);
         s->tau_v[k] *= em.ratio;
         s->D[k] = s->T_tr[k] * s->tau_v[k] / mix->mass[k];
@@ -317,7 +325,7 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
     size_t n = s->mix->n;
     free(s->a20);
     s->a20 = s->a02 = s->a11 = NULL;
-    s->superstat = 0;
+    s->hcs_state = GM_HCS_MAXWELLIAN;
     free(s->spin_tail);
     s->spin_tail = malloc(n * sizeof *s->spin_tail);
     double *block = malloc(6 * n * sizeof *block);
@@ -343,6 +351,7 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
             block[5 * n + k] = NAN;
         }
         adopt_hcs_state(s, block, NULL, NULL);
+        s->hcs_state = GM_HCS_EQUILIBRIUM;
         return GM_OK;
     }
     if (heavy_tail >= 0)
@@ -372,8 +381,8 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
             for (size_t k = 0; k < n; k++)
                 block[5 * n + k] = NAN; /* no orientation in this state */
             adopt_hcs_state(s, block, T_tr, T_rot);
-            s->superstat = 1;
-            s->superstat_family = sr.family;
+            s->hcs_state = sr.family == GM_SUPERSTAT_COUPLED ? GM_HCS_COUPLED_MIXTURE
+                                                             : GM_HCS_LOGNORMAL_MIXTURE;
             memcpy(s->superstat_param, sr.param, sizeof s->superstat_param);
             *xi = sr.cooling_rate;
             return GM_OK;
@@ -481,6 +490,7 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
         return GM_OK;
     }
     adopt_hcs_state(s, block, T_tr, T_rot);
+    s->hcs_state = GM_HCS_CUMULANTS;
     *xi = cr.cooling_rate;
     return GM_OK;
 }
@@ -591,9 +601,10 @@ static int solve_hcs(gm_scene *s, gm_error *err)
     transport_at_start(s);
     /* the HCS as a mixture of Maxwellians: the drag of the same reference
      * state (superstat.h), the cooling term at its own rate */
-    for (size_t k = 0; s->superstat && k < n; k++) {
+    for (size_t k = 0; gm_hcs_is_mixture(s->hcs_state) && k < n; k++) {
         s->tau_v[k] =
-            1.0 / (gm_superstat_drag(mix, k, s->superstat_family, s->superstat_param) - 0.5 * xi);
+            1.0 / (gm_superstat_drag(mix, k, superstat_family(s->hcs_state), s->superstat_param) -
+                   0.5 * xi);
         s->D[k] = s->T_tr[k] * s->tau_v[k] / mix->mass[k];
     }
     /* the extended model's memory: the share f_par along the spin, the rest
@@ -881,6 +892,7 @@ int gm_scene_solve(gm_scene *s, gm_error *err)
 {
     gm_error_clear(err);
     s->n_warnings = 0;
+    s->hcs_state = GM_HCS_MAXWELLIAN; /* until the extended HCS finds another */
     s->ode_steps = 0;
     gm_mixture *mix = s->mix;
     if (!mix->prepared) {

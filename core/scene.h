@@ -39,6 +39,24 @@ enum {
  * HCS the non-Maxwellian temperatures of cumulants.h). */
 typedef enum { GM_MODEL_PAPER = 0, GM_MODEL_EXTENDED = 1 } gm_model;
 
+/* Which state the HCS temperatures come from (docs/theory.md 6.6-6.9); the
+ * solve records it once, and everything downstream (the drag, the memory,
+ * the calibration groups, meta.hcs.closure) reads it from here. */
+typedef enum {
+    GM_HCS_MAXWELLIAN = 0,    /* the paper's temperatures: the paper's model, a
+                                 given start, or no non-Maxwellian state holds */
+    GM_HCS_EQUILIBRIUM,       /* energy conserved: Maxwellians at one temperature */
+    GM_HCS_CUMULANTS,         /* the cumulant theory (cumulants.h) */
+    GM_HCS_LOGNORMAL_MIXTURE, /* a mixture of Maxwellians (superstat.h), */
+    GM_HCS_COUPLED_MIXTURE    /* in its log-normal or its coupled family */
+} gm_hcs_state;
+
+/* Is the state a mixture of Maxwellians (its parameters in superstat_param)? */
+static inline int gm_hcs_is_mixture(gm_hcs_state state)
+{
+    return state == GM_HCS_LOGNORMAL_MIXTURE || state == GM_HCS_COUPLED_MIXTURE;
+}
+
 #define GM_MAX_WARNINGS 16
 #define GM_WARNING_SIZE 448
 
@@ -80,16 +98,14 @@ typedef struct gm_scene {
      * tail (spin_tail.h; NAN without rotation, INFINITY without cooling);
      * NULL otherwise */
     double *spin_tail;
-    /* 1 when the extended HCS is the mixture of Maxwellians (superstat.h),
-     * 0 otherwise (the cumulant theory, or the paper's temperatures) */
-    int superstat;
+    gm_hcs_state hcs_state; /* the state the temperatures come from */
     /* the extended HCS's own correction to the paper's, per species: the
      * largest change of ln(T_tr/T_tr[0]), ln(T_rot/T_tr) and ln(zeta);
      * a calibration group (calibration.h).  NULL unless the extended HCS */
     double *hcs_shift;
-    double superstat_param[GM_SUPERSTAT_MAX_SPECIES][5]; /* its parameters (superstat.h) */
-    int superstat_family; /* and its family (GM_SUPERSTAT_LOGNORMAL, _COUPLED) */
-    double tau0;          /* 2/xi(0); NAN without cooling or for a given start */
+    /* a mixture state's parameters (superstat.h; the family from hcs_state) */
+    double superstat_param[GM_SUPERSTAT_MAX_SPECIES][5];
+    double tau0; /* 2/xi(0); NAN without cooling or for a given start */
 
     /* ---- output series, row-major [k * n_times + j]; NULL unless wanted --- */
     double *T_tr_series, *T_rot_series; /* rows of non-rotating species: NAN */
