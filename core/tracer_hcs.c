@@ -17,7 +17,7 @@
 /* One bath species as the thinning sees it. */
 typedef struct bath {
     gm_dsmc_pair pair;
-    double K;         /* n_i pi sigma_ki^2 g2_ki: rate = K |V - c| */
+    double K;          /* n_i pi sigma_ki^2 g2_ki: rate = K |V - c| */
     double sd_v, sd_w; /* per-component standard deviations of c and w */
     double mean_speed; /* <|c|> = sqrt(8 T/(pi m)) */
 } bath;
@@ -79,8 +79,8 @@ static void fly(double d, double inv_tau0, double V[3], double W[3], double R[3]
  * (the sum of the two proposals is K (|V| + |c|) f).  Returns 1 and fills
  * c, w when the candidate is a collision; 0 for a null event (including
  * the bound's excess |V|_bound - |V|). */
-static int draw_partner(gm_rng *rng, const bath *bt, const double V[3], double v_bound,
-                        double c[3], double w[3])
+static int draw_partner(gm_rng *rng, const bath *bt, const double V[3], double v_bound, double c[3],
+                        double w[3])
 {
     double speed = sqrt(dot3(V, V));
     double u = gm_rng_uniform(rng) * (v_bound + bt->mean_speed);
