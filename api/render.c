@@ -7,6 +7,7 @@
 
 #include "core/calibration.h"
 #include "core/cooling.h"
+#include "core/scene_tracers.h"
 #include "csv.h"
 #include "json_write.h"
 #include "numwriter.h"
@@ -160,6 +161,8 @@ static void gm_model_estimates(const gm_scene *s, gm_cal_estimate *est, double *
                               s->hcs_shift != NULL ? s->hcs_shift[k] : 0.0,
                               groups + k * GM_CAL_GROUPS);
         gm_calibration_estimate((int)s->model, groups + k * GM_CAL_GROUPS, &est[k]);
+        if (s->tracer_error != NULL && isfinite(s->tracer_error[3 * k]))
+            gm_tracer_estimate(&s->tracer_error[3 * k], &est[k]);
     }
 }
 
@@ -191,6 +194,10 @@ static void gm_render_model(const gm_request *req, const gm_cal_estimate *est, c
         gm_json_put_string(b, gm_request_name(req, k));
         for (int q = 0; q < GM_CAL_QUANTITIES; q++)
             gm_put_estimate(b, gm_cal_names[q], est[k].value[q], est[k].uncertainty[q], 0);
+        gm_json_put_key(b, "source", 0);
+        gm_json_put_string(b, s->tracer_error != NULL && isfinite(s->tracer_error[3 * k])
+                                  ? "kinetic_tracer"
+                                  : "calibration_map");
         gm_json_put_key(b, "map_neighbours", 0);
         gm_json_put_double(b, est[k].neighbours);
         gm_json_put_key(b, "groups", 0);
@@ -229,7 +236,9 @@ static void gm_model_warnings(const gm_request *req, const gm_cal_estimate *est,
     for (size_t k = 0; k < s->mix->n; k++) {
         if (!est[k].available)
             continue;
-        sparse |= est[k].neighbours < GM_MODEL_FEW_NEIGHBOURS;
+        /* a kinetic tracer's estimate is its own statistics, not the map's */
+        int kinetic = s->tracer_error != NULL && isfinite(s->tracer_error[3 * k]);
+        sparse |= !kinetic && est[k].neighbours < GM_MODEL_FEW_NEIGHBOURS;
         size_t used = 0;
         for (int q = 0; q < GM_CAL_QUANTITIES; q++) {
             double v = est[k].value[q];
@@ -320,6 +329,10 @@ static void gm_render_meta(const gm_request *req, gm_buf *b)
         if (s->model == GM_MODEL_EXTENDED) {
             gm_json_put_key(b, "closure", 0);
             gm_json_put_string(b, hcs_closure_name(s->hcs_state));
+            if (s->tracer_error != NULL) { /* tracers from their own kinetic equation */
+                gm_json_put_key(b, "tracers", 0);
+                gm_json_put_string(b, "kinetic_monte_carlo");
+            }
         }
         gm_buf_putc(b, '}');
     } else {

@@ -94,6 +94,7 @@ void gm_scene_free(gm_scene *s)
     free(s->a20);
     free(s->spin_tail);
     free(s->hcs_shift);
+    free(s->tracer_error);
     gm_mixture_free(s->mix);
     free(s->T_tr0);
     free(s);
@@ -571,6 +572,17 @@ static int solve_hcs(gm_scene *s, gm_error *err)
         return status;
 
     double xi = res.cooling_rate;
+    /* the extended model with tracers: the hosts by themselves, then each
+     * tracer from its own kinetic equation (scene_tracers.h) */
+    int any_tracer = 0;
+    for (size_t k = 0; k < n; k++)
+        any_tracer |= gm_scene_is_kinetic_tracer(s, k);
+    if (s->model == GM_MODEL_EXTENDED && any_tracer) {
+        double relax = res.relaxation_rate > 0 ? 1.0 / res.relaxation_rate : NAN;
+        status = gm_scene_hcs_with_tracers(s, xi, relax, err);
+        if (status != GM_ENOCONV)
+            return status;
+    }
     free(s->hcs_shift);
     s->hcs_shift = NULL;
     if (s->model == GM_MODEL_EXTENDED) {
@@ -893,6 +905,8 @@ int gm_scene_solve(gm_scene *s, gm_error *err)
     gm_error_clear(err);
     s->n_warnings = 0;
     s->hcs_state = GM_HCS_MAXWELLIAN; /* until the extended HCS finds another */
+    free(s->tracer_error);
+    s->tracer_error = NULL;
     s->ode_steps = 0;
     gm_mixture *mix = s->mix;
     if (!mix->prepared) {

@@ -103,6 +103,11 @@ typedef struct gm_scene {
      * largest change of ln(T_tr/T_tr[0]), ln(T_rot/T_tr) and ln(zeta);
      * a calibration group (calibration.h).  NULL unless the extended HCS */
     double *hcs_shift;
+    /* the extended model in the HCS: for each species solved from its own
+     * kinetic equation (a tracer, scene_tracers.h), the relative standard
+     * errors of its temperatures, D and MSD (the largest over the times) at
+     * [3k], [3k+1], [3k+2]; NAN for the other species; NULL without such */
+    double *tracer_error;
     /* a mixture state's parameters (superstat.h; the family from hcs_state) */
     double superstat_param[GM_SUPERSTAT_MAX_SPECIES][5];
     double tau0; /* 2/xi(0); NAN without cooling or for a given start */
@@ -144,6 +149,22 @@ void gm_scene_free(gm_scene *scene);
  * err filled (species and field set where one is to blame); on failure the
  * outputs are unspecified and must not be rendered. */
 int gm_scene_solve(gm_scene *scene, gm_error *err);
+
+/* ---- internal to the scene (scene.c and scene_tracers.c) ----------------- */
+
+/* 1 when the extended model solves species k from its own kinetic
+ * equation: density 0 in a gas of density > 0 (scene_tracers.h). */
+int gm_scene_is_kinetic_tracer(const gm_scene *s, size_t k);
+
+/* The whole extended HCS answer of s (model extended, HCS start, at least
+ * one kinetic tracer), given the paper's HCS already in s->T_tr, s->T_rot
+ * with its cooling rate xi_paper and relaxation time relax_paper
+ * (scene_tracers.c).  Fills every output of the HCS path, and
+ * s->tracer_error.  Returns GM_OK, or GM_ENOMEM / GM_EBUDGET / the hosts'
+ * failure with err filled; GM_ENOCONV (err untouched, a warning added, the
+ * outputs untouched) when no tracer can be solved within its event budget:
+ * the caller then takes the closure's path. */
+int gm_scene_hcs_with_tracers(gm_scene *s, double xi_paper, double relax_paper, gm_error *err);
 
 /* Appends a formatted warning (dropped silently past GM_MAX_WARNINGS). */
 void gm_scene_warn(gm_scene *scene, const char *fmt, ...) __attribute__((format(printf, 2, 3)));

@@ -123,7 +123,10 @@ for name, base in CASES.items():
     families.add(ex["meta"]["hcs"]["closure"])
     want = extended_taus(req, th, closure=ex if closure_served(ex) else None)
     worst = 0.0
+    kinetic = [s["source"] == "kinetic_tracer" for s in ex["meta"]["model"]["species"]]
     for k, (tau, tp, tq) in enumerate(want):
+        if kinetic[k]:  # a tracer from its own kinetic equation: no closure (test_tracer_hcs.c)
+            continue
         f2 = sonine2_factor(req, th, k)
         tau, tp, tq = tau * f2, tp * f2, tq * f2
         s = ex["species"][k]
@@ -132,8 +135,13 @@ for name, base in CASES.items():
         for j, t in enumerate(TIMES):
             m_want = (msd_hcs(t, Tm * tp, tp, ex["tau0"]) + 2 * msd_hcs(t, Tm * tq, tq, ex["tau0"])) / 3
             worst = max(worst, abs(s["msd"][j] / m_want - 1))
-    check("%s: tau_v, D and MSD as the independent formula (worst %.1e)" % (name, worst),
-          worst < 1e-9, "%.3g" % worst)
+    check("%s: tau_v, D and MSD as the independent formula (worst %.1e%s)"
+          % (name, worst, ", the hosts; the tracers from their kinetic equation" if any(kinetic) else ""),
+          worst < 1e-9 and not all(kinetic), "%.3g" % worst)
+    check("%s: the tracers, and only they, are solved from their kinetic equation" % name,
+          kinetic == [s["density"] == 0 for s in req["species"]] and
+          (ex["meta"]["hcs"].get("tracers") == "kinetic_monte_carlo") == any(kinetic),
+          str(kinetic))
     pa = json.loads(out0)
     changed = any(abs(a["D"] / b["D"] - 1) > 1e-6 for a, b in zip(pa["species"], ex["species"]))
     check("%s: the extended D differs from the paper's (rough, spinning)" % name, changed)

@@ -399,10 +399,9 @@ check("the cases reach both states (the mixture of Maxwellians, the cumulant the
 OUT = {
     "nearly smooth, beta -0.9 (no solution)": {"species": [sp("g", 1, 1, 0.01)],
                                                "restitution": {"normal": 0.9, "tangential": -0.9}},
-    "heavy rough tracer (its ansatz negative for 1.1 % of it)": {
-        "species": [sp("gas", 1, 1, 0.01), sp("tr", 100, 2, 0)],
-        "restitution": {"normal": 0.9, "tangential": 0.5}},
 }
+TRACER = {"species": [sp("gas", 1, 1, 0.01), sp("tr", 100, 2, 0)],
+          "restitution": {"normal": 0.9, "tangential": 0.5}}
 for name, req in OUT.items():
     _, a = run("temperatures", req)
     rc, b = run("temperatures", dict(req, model="extended"))
@@ -418,13 +417,21 @@ for name, req in OUT.items():
 
 # the warnings name a species as the response does (by its name, never by a
 # position that could be read as another species' name or index)
-_, b = run("temperatures", dict(OUT["heavy rough tracer (its ansatz negative for 1.1 % of it)"],
-                                model="extended"))
-degraded = [w for w in json.loads(b)["meta"]["warnings"] if w.startswith("accuracy degraded")
-            and "species" in w]
+_, b = run("temperatures", dict(TRACER, model="extended"))
+tr = json.loads(b)
+named = [w for w in tr["meta"]["warnings"] if "species" in w]
 check("heavy rough tracer: every species warning names it 'species \"tr\"'",
-      len(degraded) >= 2 and all('species "tr"' in w for w in degraded) and
-      not any(re.search(r"species [0-9]", w) for w in degraded), str(degraded))
+      len(named) >= 2 and all('species "tr"' in w for w in named) and
+      not any(re.search(r"species [0-9]", w) for w in named), str(named))
+# the hosts are solved by themselves (a tracer does not act on them): the
+# gas's answer is the one-species answer, to the last bit
+_, g = run("temperatures", {"species": [TRACER["species"][0]], "restitution": TRACER["restitution"],
+                            "model": "extended"})
+gas = json.loads(g)
+check("heavy rough tracer: the gas's extended HCS is the gas's alone, bit for bit",
+      all(tr["species"][0][f] == gas["species"][0][f] for f in ("T_tr", "T_rot", "cooling_rate_tr"))
+      and tr["species"][0]["cumulants"] == gas["species"][0]["cumulants"]
+      and tr["meta"]["hcs"]["closure"] == gas["meta"]["hcs"]["closure"], str(tr["species"][0]))
 
 # one component of smooth spheres: the balance of <c^4> is a quadratic in a2
 # whose coefficients are the integrals above; its root nearest 0 is the
