@@ -154,8 +154,11 @@ int gm_scene_hcs_with_tracers(gm_scene *s, double xi_paper, double relax_paper, 
                 fmax(last, isfinite(tau0) ? gm_reduced_time_hcs(s->times[j], tau0) : s->times[j]);
         double observe =
             fmax(last, u_D * (1.0 + (GM_TRACER_HCS_ORIGINS - 1.0) / GM_TRACER_HCS_LAG_SLOTS));
-        double per = events_per_sample(s, k, w, observe);
-        size_t can = isfinite(per) && per > 0 ? (size_t)fmin(GM_TRACER_EVENTS_MAX / per, 1e9) : 0;
+        /* each batch's chain warms up once in full, each sample re-warms */
+        double per = events_per_sample(s, k, w / GM_TRACER_WARMUP_RELAXATIONS, observe);
+        double fixed = GM_TRACER_HCS_BATCHES * events_per_sample(s, k, w, 0.0);
+        double left = GM_TRACER_EVENTS_MAX - fixed;
+        size_t can = isfinite(per) && per > 0 && left > 0 ? (size_t)fmin(left / per, 1e9) : 0;
         can = can > GM_TRACER_SAMPLES ? GM_TRACER_SAMPLES : can;
         can -= can % GM_TRACER_HCS_BATCHES;
         if (can < GM_TRACER_SAMPLES_MIN) {
@@ -261,9 +264,11 @@ int gm_scene_hcs_with_tracers(gm_scene *s, double xi_paper, double relax_paper, 
         if (!gm_scene_is_kinetic_tracer(s, k))
             continue;
         double tau_v_paper = gm_tau_v(mix, k, paper, paper + n);
+        double w = warm > 0 ? warm : 4.0 * GM_TRACER_GREEN_KUBO_TAU_V * tau_v_paper;
         gm_tracer_hcs_options o = {samples[k], GM_TRACER_SEED + k,
-                                   warm > 0 ? warm : 4.0 * GM_TRACER_GREEN_KUBO_TAU_V * tau_v_paper,
-                                   GM_TRACER_GREEN_KUBO_TAU_V * tau_v_paper, s->deadline};
+                                   w,          w / GM_TRACER_WARMUP_RELAXATIONS,
+                                   0,          GM_TRACER_GREEN_KUBO_TAU_V * tau_v_paper,
+                                   s->deadline};
         gm_tracer_hcs_result r;
         double *msd_err = malloc((nt + 1) * sizeof *msd_err);
         if (msd_err == NULL) {

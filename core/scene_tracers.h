@@ -14,14 +14,16 @@
 /* Test-particle samples of a tracer solve (a multiple of the batches) and
  * its length in the paper's units: the warm-up in relaxation times of the
  * paper's HCS (docs/theory.md 6.11: the heavy tracer's MSD settles past
- * about 30), the Green-Kubo length in the tracer's paper tau_v. */
+ * about 30; each batch's chain warms up so once, and re-warms for one
+ * relaxation time between samples), the Green-Kubo length in the
+ * tracer's paper tau_v. */
 #define GM_TRACER_SAMPLES 2048
 #define GM_TRACER_WARMUP_RELAXATIONS 32.0
 #define GM_TRACER_GREEN_KUBO_TAU_V 8.0
-/* Candidate events a tracer solve may take (about 0.2 us each): past
+/* Candidate events a tracer solve may take (0.1-0.2 us each): past
  * this, fewer samples, down to GM_TRACER_SAMPLES_MIN; past that, the
  * closure's answer is kept and says so. */
-#define GM_TRACER_EVENTS_MAX 4e7
+#define GM_TRACER_EVENTS_MAX 2e7
 #define GM_TRACER_SAMPLES_MIN 256
 /* The seed of every tracer solve: answers are reproducible. */
 #define GM_TRACER_SEED 0x6772616e6d6978u

@@ -55,10 +55,11 @@ static void fly(double d, double inv_tau0, double V[3], double W[3], double R[3]
                 batch_sums *sums)
 {
     double x = d * inv_tau0;
-    double grow = exp(x);
-    /* int_0^d e^(u/tau0) du and int_0^d e^(2u/tau0) du, exact as x -> 0 */
-    double i1 = x > 0 ? expm1(x) / inv_tau0 : d;
-    double i2 = x > 0 ? 0.5 * expm1(2.0 * x) / inv_tau0 : d;
+    double em1 = expm1(x), grow = 1.0 + em1;
+    /* int_0^d e^(u/tau0) du and int_0^d e^(2u/tau0) du, exact as x -> 0
+     * (e^(2x) - 1 = (e^x - 1)(e^x + 1): one transcendental call) */
+    double i1 = x > 0 ? em1 / inv_tau0 : d;
+    double i2 = x > 0 ? 0.5 * em1 * (grow + 1.0) / inv_tau0 : d;
     if (observe) {
         for (int c = 0; c < 3; c++)
             R[c] += V[c] * i1;
@@ -114,23 +115,21 @@ static int draw_partner(gm_rng *rng, const bath *bt, const double V[3], double v
     return 1;
 }
 
-/* Runs one test particle: warm-up, then the observation to the last stop.
+/* Runs one test particle from (V, W), left at its last state: warm-up, then
+ * the observation to the last stop.
  * The stops are the MSD times s_times and the D grid: time origins every
  * u_D/GM_TRACER_HCS_LAG_SLOTS, each closed u_D later with c(origin).(R -
  * R(origin)) added to sums->cR (GM_TRACER_HCS_ORIGINS origins; many origins
  * per particle amortise its warm-up).  Returns GM_OK. */
-static int run_particle(gm_rng *rng, const bath *baths, size_t nb, double inv_tau0, double sd_v0,
-                        double sd_w0, const double *s_times, size_t nt, double u_D, double warmup,
+static int run_particle(gm_rng *rng, const bath *baths, size_t nb, double inv_tau0, double V[3],
+                        double W[3], const double *s_times, size_t nt, double u_D, double warmup,
                         batch_sums *sums, double *collisions, double *events)
 {
     enum { SLOTS = GM_TRACER_HCS_LAG_SLOTS, ORIGINS = GM_TRACER_HCS_ORIGINS };
-    double V[3], W[3], R[3] = {0, 0, 0};
+    double R[3] = {0, 0, 0};
     double slot_c[SLOTS][3], slot_R[SLOTS][3];
-    for (int k = 0; k < 3; k++) {
-        V[k] = sd_v0 * gm_rng_normal(rng);
-        W[k] = sd_w0 * gm_rng_normal(rng);
-    }
     double window = inv_tau0 > 0 ? WINDOW_OF_TAU0 / inv_tau0 : INFINITY;
+    double grow_window = exp(window * inv_tau0);
     double delta = u_D / SLOTS;
     double s = -warmup;
     size_t j = 0; /* next MSD stop */
@@ -147,7 +146,7 @@ static int run_particle(gm_rng *rng, const bath *baths, size_t nb, double inv_ta
                 return GM_OK;
         }
         double h = stop - s < window ? stop - s : window;
-        double v_bound = sqrt(dot3(V, V)) * exp(h * inv_tau0);
+        double v_bound = sqrt(dot3(V, V)) * (h == window ? grow_window : exp(h * inv_tau0));
         double rate = 0.0;
         for (size_t b = 0; b < nb; b++)
             rate += baths[b].K * (v_bound + baths[b].mean_speed);
@@ -206,7 +205,7 @@ int gm_tracer_hcs(const gm_mixture *mix, size_t k, const double *T_tr, const dou
     if (k >= n || mix->density[k] != 0.0)
         return gm_fail(err, GM_EINVAL, (int)k, "density", "the tracer solve needs density 0");
     if (opt == NULL || opt->samples == 0 || opt->samples % B != 0 || !(opt->warmup > 0) ||
-        !(opt->u_D > 0) || !(xi >= 0) || !isfinite(xi))
+        !(opt->rewarm > 0) || !(opt->u_D > 0) || !(xi >= 0) || !isfinite(xi))
         return gm_fail(err, GM_EINVAL, (int)k, "", "tracer solve: bad options");
     for (size_t j = 0; j < nt; j++)
         if (!(s_times[j] >= 0) || !isfinite(s_times[j]) || (j > 0 && s_times[j] < s_times[j - 1]))
@@ -249,9 +248,24 @@ int gm_tracer_hcs(const gm_mixture *mix, size_t k, const double *T_tr, const dou
         batch_sums sums = {0, 0, 0, 0, sums_block + (size_t)b * nt};
         gm_rng rng;
         gm_rng_seed(&rng, opt->seed, (uint64_t)b); /* batch b: stream b */
+        /* the batch's particles are one chain: the first starts Maxwellian
+         * and warms up in full, each next one starts where the last ended
+         * (in the stationary state already) after a short re-warm; the
+         * batches stay independent, so their spread is still the error */
+        double V[3], W[3];
+        for (int c = 0; c < 3; c++) {
+            V[c] = sd_v0 * gm_rng_normal(&rng);
+            W[c] = sd_w0 * gm_rng_normal(&rng);
+        }
         for (size_t p = 0; p < per; p++) {
-            status = run_particle(&rng, baths, nb, inv_tau0, sd_v0, sd_w0, s_times, nt, opt->u_D,
-                                  opt->warmup, &sums, &collisions, &events);
+            if (opt->fresh_starts && p > 0)
+                for (int c = 0; c < 3; c++) {
+                    V[c] = sd_v0 * gm_rng_normal(&rng);
+                    W[c] = sd_w0 * gm_rng_normal(&rng);
+                }
+            status = run_particle(&rng, baths, nb, inv_tau0, V, W, s_times, nt, opt->u_D,
+                                  p == 0 || opt->fresh_starts ? opt->warmup : opt->rewarm, &sums,
+                                  &collisions, &events);
             if (opt->deadline > 0 && (p & 63) == 63 && gm_clock_seconds() > opt->deadline)
                 status = GM_EBUDGET;
             if (status != GM_OK)

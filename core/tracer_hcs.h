@@ -23,9 +23,10 @@
  * thinning, partners drawn with the density |V - c| f(c), contact vectors
  * with density (u.e) on the half sphere, the simulation's collision rule
  * (dsmc.h) -- with a statistical error instead, estimated from independent
- * batches.  The bath is Maxwellian at the given temperatures: the state the
- * gas's own theory describes (its non-Gaussian corrections are small where
- * the gas is a host of tracers; they are left out here). */
+ * batches.  The particles of a batch are one chain, each starting where the
+ * last ended (the warm-up is paid once per batch).  The bath is Maxwellian at the given
+ * temperatures: the state the gas's own theory describes (its non-Gaussian corrections are small
+ * where the gas is a host of tracers; they are left out here). */
 #ifndef GM_TRACER_HCS_H
 #define GM_TRACER_HCS_H
 
@@ -44,11 +45,14 @@
 #define GM_TRACER_HCS_LAG_SLOTS 8
 
 typedef struct gm_tracer_hcs_options {
-    size_t samples;  /* test particles, a multiple of GM_TRACER_HCS_BATCHES */
-    uint64_t seed;   /* the answer is a function of (inputs, samples, seed) */
-    double warmup;   /* reduced time run unobserved from the start (> 0) */
-    double u_D;      /* the Green-Kubo integral's length (> 0), past the memory */
-    double deadline; /* gm_clock_seconds() value past which GM_EBUDGET; 0: none */
+    size_t samples;   /* test particles, a multiple of GM_TRACER_HCS_BATCHES */
+    uint64_t seed;    /* the answer is a function of (inputs, samples, seed) */
+    double warmup;    /* reduced time run unobserved from the start (> 0) */
+    double rewarm;    /* the same between two particles of a batch's chain (> 0) */
+    int fresh_starts; /* 1: no chain, every particle starts Maxwellian and
+                         warms up in full (to follow a relaxation from it) */
+    double u_D;       /* the Green-Kubo integral's length (> 0), past the memory */
+    double deadline;  /* gm_clock_seconds() value past which GM_EBUDGET; 0: none */
 } gm_tracer_hcs_options;
 
 typedef struct gm_tracer_hcs_result {

@@ -132,12 +132,15 @@ CASES = [
                              "at eps = 0.9, beta = 0.5",
          request={"species": [sp("gas", 1, 1, 0.01), sp("tracer", 10, 2, 0)],
                   "restitution": {"normal": 0.9, "tangential": 0.5}},
-         particles=40000, replicas=8, t_max=10 * 180.0, window=12, warmup=3000),
+         # a tracer's own collisions count in the warm-up: 3000 per host particle
+         # is about 9 relaxation times for the heavy one, short of its HCS
+         # (docs/theory.md 6.11); 12000 is about 36
+         particles=40000, replicas=8, t_max=10 * 180.0, window=12, warmup=12000),
     dict(key="tracer100", title="Hard: a very heavy rough tracer (n = 0, m = 100, sigma = 2): "
                                 "T_tr/T_gas = 4.7e3 and T_rot/T_tr = 550 in the theory's HCS",
          request={"species": [sp("gas", 1, 1, 0.01), sp("tracer", 100, 2, 0)],
                   "restitution": {"normal": 0.9, "tangential": 0.5}},
-         particles=40000, replicas=8, t_max=10 * 180.0, window=12, warmup=3000),
+         particles=40000, replicas=8, t_max=10 * 180.0, window=12, warmup=12000),
     dict(key="hostelastic", title="Hard: a host that does not cool (elastic, perfectly rough "
                                   "among itself) and a heavy rough tracer (m = 100, sigma = 2, "
                                   "n = 0) whose pair with it is inelastic (eps = 0.9, beta = "
@@ -388,10 +391,16 @@ def warm_rows(case, req, d, ext, times, picks, report, lines, perf):
         if Dk is not None:
             for model, th in (("paper-w", d), ("extended-w", ext)):
                 report.add(case["key"], "D", th["species"][k]["D"], Dk, ek, model)
+        ref = next(i for i, s in enumerate(req["species"]) if s["density"] > 0)
+        if k != ref:  # T_tr against the first host's, at the last time
+            r = sp_w[k]["T_tr_series"][last] / sp_w[ref]["T_tr_series"][last]
+            for model, th in (("paper-w", d), ("extended-w", ext)):
+                t = th["species"][k]["T_tr"] / th["species"][ref]["T_tr"]
+                report.add(case["key"], "ratio", t, r, None, model)
         if sp_w[k]["T_rot_series"] is not None and d["species"][k]["T_rot"] is not None:
             r = sp_w[k]["T_rot_series"][last] / sp_w[k]["T_tr_series"][last]
-            t = d["species"][k]["T_rot"] / d["species"][k]["T_tr"]
-            for model in ("paper-w", "extended-w"):
+            for model, th in (("paper-w", d), ("extended-w", ext)):
+                t = th["species"][k]["T_rot"] / th["species"][k]["T_tr"]
                 report.add(case["key"], "ratio", t, r, None, model)
         j = picks[-1]
         cells.append("%s: MSD %s (paper) / %s (extended)" % (
@@ -486,8 +495,8 @@ def main():
                 "summary above.\n")
     head.append("| case | MSD paper (no warm-up) | MSD extended (no warm-up) | MSD paper "
                 "(warm-up) | MSD extended (warm-up) | D paper (warm-up) | D extended "
-                "(warm-up) | T_rot/T_tr (warm-up) |")
-    head.append("|---|---|---|---|---|---|---|---|")
+                "(warm-up) | T ratios paper (warm-up) | T ratios extended (warm-up) |")
+    head.append("|---|---|---|---|---|---|---|---|---|")
     for case in CASES:
         if case["request"].get("start", "hcs") != "hcs":
             continue
@@ -495,9 +504,9 @@ def main():
         ce = case_summary(report, case["key"], "extended")
         ws = case_summary(report, case["key"], "paper-w")
         we = case_summary(report, case["key"], "extended-w")
-        head.append("| %s | %s | %s | %s | %s | %s | %s | %s |" % (
+        head.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
             case["key"], cell(cs, "msd"), cell(ce, "msd"), cell(ws, "msd"), cell(we, "msd"),
-            cell(ws, "D"), cell(we, "D"), cell(ws, "ratio")))
+            cell(ws, "D"), cell(we, "D"), cell(ws, "ratio"), cell(we, "ratio")))
     head.append("")
     for model in ("paper-w", "extended-w"):
         mine = [r for r in report.rows if r[5] == model and r[1] in ("msd", "D")]

@@ -53,7 +53,7 @@ static void test_elastic_self_diffusion(void **state)
     (void)state;
     gm_scene *s = gas_and_tracer(1.0, -1.0, 1.0, 1.0, 0.01); /* smooth, elastic */
     /* the Maxwellian at the gas's temperature is the stationary state: no warm-up */
-    gm_tracer_hcs_options o = {131072, 1, 1e-9, 8 * s->tau_v[1], 0};
+    gm_tracer_hcs_options o = {131072, 1, 1e-9, 1e-9, 0, 8 * s->tau_v[1], 0};
     gm_tracer_hcs_result r;
     gm_error e;
     assert_int_equal(
@@ -85,7 +85,7 @@ static void test_hot_spinning_tracer_in_elastic_bath(void **state)
                  dsmc_err[3] = {5.4, 175.6, 1325.9};
     double msd[3], msd_err[3];
     /* a warm-up of nothing: the Maxwellian start itself is observed */
-    gm_tracer_hcs_options o = {65536, 3, 1e-12, 10.0, 0};
+    gm_tracer_hcs_options o = {65536, 3, 1e-12, 1e-12, 1, 10.0, 0};
     gm_tracer_hcs_result r;
     assert_int_equal(gm_tracer_hcs(mix, 1, T_tr, T_rot, 0.0, t, 3, &o, &r, msd, msd_err, &e),
                      GM_OK);
@@ -108,7 +108,8 @@ static void test_heavy_tracer_in_its_own_hcs(void **state)
     double st[3], msd[3], msd_err[3];
     for (int j = 0; j < 3; j++)
         st[j] = gm_reduced_time_hcs(t[j], tau0);
-    gm_tracer_hcs_options o = {2048, 5, 32 * s->relaxation_time, 8 * s->tau_v[1], 0};
+    gm_tracer_hcs_options o = {
+        2048, 5, 32 * s->relaxation_time, s->relaxation_time, 0, 8 * s->tau_v[1], 0};
     gm_tracer_hcs_result r;
     gm_error e;
     assert_int_equal(
@@ -131,7 +132,8 @@ static void test_refuses_and_repeats(void **state)
 {
     (void)state;
     gm_scene *s = gas_and_tracer(0.9, 0.5, 10, 2, 0.01);
-    gm_tracer_hcs_options o = {160, 9, 5 * s->relaxation_time, 5 * s->tau_v[1], 0};
+    gm_tracer_hcs_options o = {
+        160, 9, 5 * s->relaxation_time, s->relaxation_time, 0, 5 * s->tau_v[1], 0};
     gm_tracer_hcs_result r1, r2;
     gm_error e;
     double st[2] = {1.0, 10.0}, m1[2], m2[2], e1[2], e2[2];
