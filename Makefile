@@ -249,6 +249,14 @@ $(BUILD)/bench/extended_cost: bench/extended_cost.c $(BUILD)/libgmcore.a
 	$(CC) $(CFLAGS) $< $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
 bench-extended: $(BUILD)/bench/extended_cost
 	$(BUILD)/bench/extended_cost
+# make bench-tracer: speed against error of the extended model's tracer solve
+# (bench/tracer_cost.c, docs/theory.md 6.11; about two minutes).
+.PHONY: bench-tracer
+$(BUILD)/bench/tracer_cost: bench/tracer_cost.c $(BUILD)/libgmcore.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $< $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
+bench-tracer: $(BUILD)/bench/tracer_cost
+	$(BUILD)/bench/tracer_cost
 # make cumulant-check: the temperature balances of the cumulant theory fed
 # the simulated cumulants of docs/validation.md (t = 1e4: Fig. 1, Fig. 2 at
 # beta = -0.5, Fig. 2 at beta = 0.9) instead of their own, beside the
@@ -281,7 +289,7 @@ superstat-check: $(BUILD)/tools/superstat_hcs
 # make test compiles every benchmark and check program, so that none falls
 # behind an interface it calls without a red test saying so.
 AUX_PROGS := $(BUILD)/bench/bench $(BUILD)/bench/dsmc_bench $(BUILD)/bench/metrics_bench \
-             $(BUILD)/bench/model_cost $(BUILD)/bench/extended_cost \
+             $(BUILD)/bench/model_cost $(BUILD)/bench/extended_cost $(BUILD)/bench/tracer_cost \
              $(BUILD)/tools/hcs_given_cumulants $(BUILD)/tools/superstat_hcs
 test: $(AUX_PROGS)
 # ---- end of benchmarks ----------------------------------------------------------

@@ -263,6 +263,10 @@ static void gm_model_warnings(const gm_request *req, const gm_cal_estimate *est,
         char how[64] = "a \"simulation\" object";
         if (s->start == GM_START_HCS && gm_cal_warmup > 0)
             snprintf(how, sizeof how, "\"simulation\":{\"warmup\":%d}", gm_cal_warmup);
+        /* a heavy tracer relaxes slowly and its own collisions count in
+         * the warm-up (docs/theory.md 6.11) */
+        if (s->tracer_error != NULL && isfinite(s->tracer_error[3 * k]))
+            snprintf(how, sizeof how, "\"simulation\":{\"warmup\":%d}", GM_TRACER_CHECK_WARMUP);
         char line[GM_WARNING_SIZE + 256 + sizeof how];
         snprintf(line, sizeof line,
                  "species \"%s\" is expected to deviate from the simulation by %s (the %s "

@@ -15,8 +15,10 @@
 void gm_tracer_estimate(const double rel_err[3], gm_cal_estimate *est)
 {
     const double bias[3] = {GM_TRACER_DEVIATION_T, GM_TRACER_DEVIATION_D, GM_TRACER_DEVIATION_MSD};
+    /* the expected size of a deviation that is the bias and the
+     * statistical error together (independent) */
     for (int q = 0; q < GM_CAL_QUANTITIES; q++) {
-        est->value[q] = bias[q] + 2.0 * rel_err[q];
+        est->value[q] = hypot(bias[q], rel_err[q]);
         est->uncertainty[q] = est->value[q];
     }
     est->neighbours = 0.0; /* not from the map */

@@ -32,14 +32,22 @@
  * beyond its statistical error (temperatures, D, MSD): what the bath's
  * Maxwellian shape and the finite warm-up leave out, the largest measured
  * on the two tracer cases of docs/validation.md in their own HCS
- * (docs/theory.md 6.11); the held-out tracer simulations test it. */
-#define GM_TRACER_DEVIATION_T 0.02
+ * (docs/theory.md 6.11), rounded up: temperature ratios +0.7 % and +0.5 %,
+ * MSD -3.4 % and -3.5 %, D -3.9 % (the m = 10 tracer; the heavy one's
+ * simulated D is known only to about 30 %).  The held-out tracer
+ * simulations test it (tests/scripts/test_tracer.sh). */
+#define GM_TRACER_DEVIATION_T 0.01
 #define GM_TRACER_DEVIATION_D 0.05
-#define GM_TRACER_DEVIATION_MSD 0.03
+#define GM_TRACER_DEVIATION_MSD 0.035
+
+/* The warm-up (collisions per host particle) a simulation needs to check a
+ * kinetic tracer in its own HCS: its own collisions count too, and 3000 is
+ * about 9 of the heavy tracer's relaxation times, 12000 about 36. */
+#define GM_TRACER_CHECK_WARMUP 12000
 
 /* The model-error estimate of a kinetic tracer (calibration.h's form):
- * the deviation above plus two of its standard errors rel_err[0..3)
- * (temperatures, D, MSD), uncertain by as much again. */
+ * the deviation above and one standard error rel_err[0..3) (temperatures,
+ * D, MSD) added in quadrature, uncertain by as much again. */
 void gm_tracer_estimate(const double rel_err[3], gm_cal_estimate *est);
 
 #endif

@@ -67,6 +67,20 @@ def main():
                 if abs(drift) > 0.03 + 3 * err:
                     failures.append("seed %s %s: the simulation's MSD moved %.1f %% when its "
                                     "warm-up was doubled" % (seed, name, 100 * drift))
+            # meta.model's estimate for the tracer must bracket what is
+            # measured: est/2 - 2 points <= |deviation| <= 2 est + 2 points
+            est = next(m for m in ext["meta"]["model"]["species"] if m["name"] == name)
+            if est["source"] != "kinetic_tracer":
+                failures.append("seed %s %s: meta.model's source is %s" % (seed, name, est["source"]))
+            for kind, key in (("T", "temperatures"), ("MSD", "msd")):
+                meas = max(abs(vs / ve - 1) for _, _, ve, vs, k2 in rows if k2 == kind)
+                e = est[key]["value"]
+                ok = e / 2 - 0.02 <= meas <= 2 * e + 0.02
+                print("| %s | %s | %s: meta.model expects | | %.2g %% | measured %.2g %% | | %s |"
+                      % (seed, name, key, 100 * e, 100 * meas, "brackets" if ok else "MISSES"))
+                if not ok:
+                    failures.append("seed %s %s: meta.model's %s estimate %.2g misses %.2g"
+                                    % (seed, name, key, e, meas))
             for q, vp, ve, vs, kind in rows:
                 dp, de = vs / vp - 1, vs / ve - 1
                 print("| %s | %s | %s | %.5g | %.5g | %.5g | %+.1f %% | %+.1f %% |"

@@ -172,7 +172,10 @@ def nearest(times, t):
 
 def diffusion_from_vacf(times, vacf, vacf_err):
     """D = 1/3 int vacf dt by the trapezoid rule, cut where vacf first falls
-    below 0.5 % of vacf(0).  Returns (D, err) or (None, None)."""
+    below 0.5 % of vacf(0) -- unless the memory oscillates (a later value
+    below zero by more than 3 of its errors: an orbiting tracer, whose
+    negative lobe the cut would leave out), then over the whole run.
+    Returns (D, err) or (None, None)."""
     c0 = vacf[0]
     cut = None
     for j in range(1, len(times)):
@@ -181,6 +184,8 @@ def diffusion_from_vacf(times, vacf, vacf_err):
             break
     if cut is None:
         return None, None
+    if any(v < -3 * abs(e or 0) and v < 0 for v, e in zip(vacf[cut:], vacf_err[cut:], strict=True)):
+        cut = len(times) - 1
     D = err = 0.0
     for j in range(1, cut + 1):
         w = 0.5 * (times[j] - times[j - 1])
@@ -641,32 +646,31 @@ below:
   +1.8 % (MSD) against the paper's model become -0.2 % and -0.4 % against
   the extended one, whose second-Sonine factor there is 59/58.
 - **A very heavy rough tracer** (m = 100 in a gas of m = 1) spins with
-  T_rot/T_tr = 550: its velocity precesses about 11 radians per memory
-  time, so only the component along the spin keeps its memory.  The
-  paper's MSD is 4 times the simulated one (-75 %); the extended model's
-  is 17 % above it at t = tau0 and 50 % above at 10 tau0.  The growth is
-  the tracer's temperatures: in the simulation they relax away from the
-  theory's HCS over ~20 tau0 (T_tr -13 %, T_rot/T_tr -22 % by 10 tau0,
-  -21 % and -23.5 % for good), while the extended model keeps the paper's
-  temperatures here: no cumulant theory applies (the tracer's spin-tail
-  exponent is 2.001, far past the pole at 4, docs/theory.md 6.8; its
-  orientation is beyond the linear range; the non-linear ansatz is
-  negative for 1.2 % of it).  Its second-Sonine
-  factor is +13 %, beyond the range where the expansion can be trusted
-  (the answer says "accuracy degraded").  The lighter rough tracer (m = 10): both within
-  3-7 %.  An independent test-particle Monte-Carlo (tools/tracer_check.py,
-  written from the collision rule alone) agrees with this simulation's
-  tracer within 1 % +- 1.4 % in the same spinning regime: the deviation is
-  physics, not a bug of the simulation.  **Observed from the simulation's
-  own HCS** (the warm-up table), the heavy tracer's MSD is 98 % (paper) and
-  95 % (extended) below the models, and its Green-Kubo D 92 % and 81 %:
-  once the tracer's velocity and spin have relaxed together (T_tr -22 %,
-  T_rot/T_tr -24 %), its memory is nearly gone.  The projection at a given
-  spin (docs/theory.md 2c) says why neither model can follow: for this
-  tracer it is unstable, because its spin kicks heat it faster than its
-  collisions relax it at its larger spins, so its velocity and spin are
-  correlated, which the Maxwellian closure of both models leaves out (the
-  answer warns).  The 33 % at 10 tau0 above is inside that relaxation.
+  T_rot/T_tr = 550 in the paper's HCS.  The paper's MSD is 4 times the
+  simulated one from the paper's start (-75 %), and 60 times it in the
+  tracer's own HCS (-98 %).  The extended model solves tracers from their
+  own kinetic equation, without a closure (docs/theory.md 6.11): its
+  answer is the tracer's true HCS, T_tr/T_gas = 3600 and T_rot/T_tr = 415
+  instead of 4677 and 547, and an MSD at 10 tau0 1/61 of the paper's.  So
+  it is compared with the simulation's own HCS (the warm-up table): MSD
+  -3.4 %, temperature ratios +0.7 %, D -31 % at one standard error of the
+  simulation's Green-Kubo integral (the tracer's velocity orbits with its
+  spin, its memory oscillates and decays over longer than the run; the
+  integral is taken over the whole run where it oscillates, and its
+  first-lobe value, used before, was 6 times too large).  Its rows in the
+  first table (+30.6 % temperatures, +1429 % MSD) compare it with a
+  simulation that starts from the paper's Maxwellian state and is still
+  relaxing towards that HCS at 10 tau0 (it takes about 20 tau0), i.e. with
+  another state; they are shown, not hidden, and they are not its error.
+  The tracer's warm-up is 12 000 collisions per host particle: a tracer's
+  own collisions count in it, and the 3000 used before were about 9 of the
+  heavy tracer's relaxation times, where its MSD is still 18 % high.  The
+  lighter rough tracer (m = 10): within 0.5 % (temperatures) and 3.5 %
+  (MSD) of its own HCS.  An independent test-particle Monte-Carlo
+  (tools/tracer_check.py, written from the collision rule alone) agrees
+  with the simulation's tracer within 1 % +- 1.4 % in the same spinning
+  regime: the deviation of the paper's model is physics, not a bug of the
+  simulation.
   Every other case's largest MSD deviation moves by at most 2.4 points
   between the two comparison points (most by under 1).
 - **A host that does not cool** (elastic and perfectly rough among itself,

@@ -288,7 +288,9 @@
     $('summary').textContent = 'cooling rate ξ = ' + fmt(res.cooling_rate) + ', τ0 = ' +
       fmt(res.tau0) + ', packing fraction φ = ' + fmt(m.packing_fraction) + ', method ' +
       (m.method || '?') + (m.hcs ? ', HCS in ' + m.hcs.iterations + ' iterations' : '') +
-      (m.hcs && m.hcs.closure ? ', HCS state: ' + (CLOSURES[m.hcs.closure] || m.hcs.closure) : '');
+      (m.hcs && m.hcs.closure ? ', HCS state: ' + (CLOSURES[m.hcs.closure] || m.hcs.closure) : '') +
+      /* meta.hcs.tracers: tracers from their own kinetic equation (6.11) */
+      (m.hcs && m.hcs.tracers ? '; tracers from their own kinetic equation (Monte-Carlo)' : '');
     const w = $('warnings');
     w.replaceChildren();
     for (const text of m.warnings || []) {
