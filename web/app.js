@@ -345,11 +345,15 @@
    * (300 collisions per host particle), as the calibration map does
    * (gm_cal_warmup of core/calibration_table.c, which the service's
    * warnings quote), so the overlay is the simulation's own cooling state
-   * that the expected deviation describes. */
+   * that the expected deviation describes.  The extended model's tracers
+   * are their own HCS, which a heavy tracer reaches only after about 12000
+   * (its own collisions count; docs/theory.md 6.11, GM_TRACER_CHECK_WARMUP). */
   async function checkSimulation() {
     const req = buildRequest();
     req.simulation = { particles: 20000, replicas: 4, seed: 1 };
-    if ((req.start || 'hcs') === 'hcs') req.simulation.warmup = 300;
+    const tracers = req.model === 'extended' &&
+      (req.species || []).some((s) => Number(s.density) === 0);
+    if ((req.start || 'hcs') === 'hcs') req.simulation.warmup = tracers ? 12000 : 300;
     setCurl(curlFor('/v1/simulate', req));
     setStatus($('sim-status'), 'simulating…', 'busy');
     const t0 = performance.now();
