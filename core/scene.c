@@ -22,16 +22,12 @@
 #include "transport.h"
 
 /* Room for "species \"<name>\"" with the longest name a caller passes. */
-#define GM_LABEL_SIZE 96
-
-/* How a warning names species k: by the scene's names when it has them,
- * else by its position counted from 1. */
-static const char *species_label(const gm_scene *s, size_t k, char buf[GM_LABEL_SIZE])
+const char *gm_scene_species_label(const gm_scene *s, size_t k, char buf[GM_SCENE_LABEL_SIZE])
 {
     if (s->names != NULL)
-        snprintf(buf, GM_LABEL_SIZE, "species \"%s\"", s->names + k * s->name_stride);
+        snprintf(buf, GM_SCENE_LABEL_SIZE, "species \"%s\"", s->names + k * s->name_stride);
     else
-        snprintf(buf, GM_LABEL_SIZE, "species %zu", k + 1);
+        snprintf(buf, GM_SCENE_LABEL_SIZE, "species %zu", k + 1);
     return buf;
 }
 
@@ -206,18 +202,18 @@ static void extended_species(const gm_mixture *mix, size_t k, const double *T_tr
 /* The extended model's warnings for species k (at the start). */
 static void extended_warnings(gm_scene *s, size_t k, const ext_memory *em)
 {
-    char label[GM_LABEL_SIZE];
+    char label[GM_SCENE_LABEL_SIZE];
     if (!em->s2_usable)
         gm_scene_warn(s,
                       "the second-Sonine correction of %s is not usable here "
                       "(its projection is not definite); the first-Sonine memory is kept",
-                      species_label(s, k, label));
+                      gm_scene_species_label(s, k, label));
     else if (fabs(em->s2_factor - 1.0) > 0.1)
         gm_scene_warn(s,
                       "accuracy degraded: the second-Sonine correction of %s is "
                       "%+.0f %% of its diffusion coefficient, beyond the range where the "
                       "terms it leaves out (third Sonine, spin trial functions) are small",
-                      species_label(s, k, label), 100.0 * (em->s2_factor - 1.0));
+                      gm_scene_species_label(s, k, label), 100.0 * (em->s2_factor - 1.0));
     if (em->spin_unstable)
         gm_scene_warn(s,
                       "accuracy degraded: %s spins so fast that, at its larger "
@@ -225,7 +221,7 @@ static void extended_warnings(gm_scene *s, size_t k, const ext_memory *em)
                       "(the projection at a given spin is unstable there): its velocity "
                       "and spin are correlated, which the Maxwellian closure leaves out "
                       "(its MSD can be far below the extended model's)",
-                      species_label(s, k, label));
+                      gm_scene_species_label(s, k, label));
 }
 
 /* The superstat.h family of a mixture state (the log-normal's otherwise,
@@ -322,7 +318,7 @@ static void adopt_hcs_state(gm_scene *s, double *block, const double *T_tr, cons
 
 static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
 {
-    char label[GM_LABEL_SIZE];
+    char label[GM_SCENE_LABEL_SIZE];
     size_t n = s->mix->n;
     free(s->a20);
     s->a20 = s->a02 = s->a11 = NULL;
@@ -361,7 +357,8 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
                       "tail, its moments finite only below the order %.4g (docs/theory.md 6.8): "
                       "its fourth moment, which the cumulant a02 stands for, is past the "
                       "cumulant theory's pole at order 4",
-                      species_label(s, (size_t)heavy_tail, label), s->spin_tail[heavy_tail]);
+                      gm_scene_species_label(s, (size_t)heavy_tail, label),
+                      s->spin_tail[heavy_tail]);
     double *T_tr = block + 3 * n, *T_rot = block + 4 * n;
     memcpy(T_tr, s->T_tr, n * sizeof *T_tr);
     memcpy(T_rot, s->T_rot, n * sizeof *T_rot);
@@ -424,7 +421,7 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
                           "b = %.2g in the linear theory (with the largest cumulant %.2g), beyond "
                           "the range |b|, |a| <= %.2g where it holds; the temperatures and the "
                           "memory leave the orientation out (b = 0)",
-                          species_label(s, (size_t)worst, label), b[worst], cr.largest,
+                          gm_scene_species_label(s, (size_t)worst, label), b[worst], cr.largest,
                           GM_CUMULANT_RANGE);
         else
             gm_scene_warn(s, "accuracy degraded: the velocity-spin orientation of the rough "
@@ -474,8 +471,8 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
                           "a02 = %.2g, a11 = %.2g) is negative for %.2g %% of its particles, "
                           "beyond the %.0f %% where it describes a distribution; the "
                           "temperatures are the paper's",
-                          species_label(s, k, label), block[k], block[n + k], block[2 * n + k],
-                          100.0 * nu, 100.0 * GM_CUMULANT_NEGATIVE_MAX);
+                          gm_scene_species_label(s, k, label), block[k], block[n + k],
+                          block[2 * n + k], 100.0 * nu, 100.0 * GM_CUMULANT_NEGATIVE_MAX);
             free(block);
             return GM_OK;
         }
@@ -486,7 +483,7 @@ static int nonmaxwellian_hcs(gm_scene *s, double *xi, gm_error *err)
                       "accuracy degraded: a cumulant of %s is %.2g in the linear "
                       "cumulant theory, beyond the range |a| <= %.2g where it holds; the "
                       "temperatures are the paper's",
-                      species_label(s, (size_t)cr.largest_species, label), cr.largest,
+                      gm_scene_species_label(s, (size_t)cr.largest_species, label), cr.largest,
                       GM_CUMULANT_RANGE);
         return GM_OK;
     }

@@ -166,6 +166,11 @@ int gm_scene_is_kinetic_tracer(const gm_scene *s, size_t k);
  * the caller then takes the closure's path. */
 int gm_scene_hcs_with_tracers(gm_scene *s, double xi_paper, double relax_paper, gm_error *err);
 
+/* How a warning names species k: by the scene's names when it has them,
+ * else by its position counted from 1 ("species 2").  Returns buf. */
+#define GM_SCENE_LABEL_SIZE 96
+const char *gm_scene_species_label(const gm_scene *s, size_t k, char buf[GM_SCENE_LABEL_SIZE]);
+
 /* Appends a formatted warning (dropped silently past GM_MAX_WARNINGS). */
 void gm_scene_warn(gm_scene *scene, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 

@@ -164,11 +164,12 @@ int gm_scene_hcs_with_tracers(gm_scene *s, double xi_paper, double relax_paper, 
         can = can > GM_TRACER_SAMPLES ? GM_TRACER_SAMPLES : can;
         can -= can % GM_TRACER_HCS_BATCHES;
         if (can < GM_TRACER_SAMPLES_MIN) {
+            char label[GM_SCENE_LABEL_SIZE];
             gm_scene_warn(s,
-                          "accuracy degraded: tracer %zu's own kinetic equation would take more "
-                          "than %.0e collisions here (docs/theory.md 6.11); the closure's answer "
-                          "is kept for the tracers",
-                          k + 1, GM_TRACER_EVENTS_MAX);
+                          "accuracy degraded: the own kinetic equation of the tracer %s would "
+                          "take more than %.0e collisions here (docs/theory.md 6.11); the "
+                          "closure's answer is kept for the tracers",
+                          gm_scene_species_label(s, k, label), GM_TRACER_EVENTS_MAX);
             return GM_ENOCONV;
         }
         samples[k] = can;
@@ -322,11 +323,8 @@ int gm_scene_hcs_with_tracers(gm_scene *s, double xi_paper, double relax_paper, 
         if (mix->rotates[k])
             shift = fmax(shift, fabs(log(s->T_rot[k] / s->T_tr[k]) - log(paper[n + k] / paper[k])));
         s->hcs_shift[k] = isfinite(shift) ? shift : 1e3;
-        char label[80];
-        if (s->names != NULL)
-            snprintf(label, sizeof label, "species \"%.60s\"", s->names + k * s->name_stride);
-        else
-            snprintf(label, sizeof label, "species %zu", k + 1);
+        char label[GM_SCENE_LABEL_SIZE];
+        gm_scene_species_label(s, k, label);
         gm_scene_warn(s,
                       "%s is a tracer: the extended model solves it from its own kinetic "
                       "equation in the gas's HCS, without a closure, by a seeded Monte-Carlo of "
