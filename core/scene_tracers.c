@@ -323,15 +323,17 @@ int gm_scene_hcs_with_tracers(gm_scene *s, double xi_paper, double relax_paper, 
         if (mix->rotates[k])
             shift = fmax(shift, fabs(log(s->T_rot[k] / s->T_tr[k]) - log(paper[n + k] / paper[k])));
         s->hcs_shift[k] = isfinite(shift) ? shift : 1e3;
-        char label[GM_SCENE_LABEL_SIZE];
+        char label[GM_SCENE_LABEL_SIZE], msd_words[48] = "";
         gm_scene_species_label(s, k, label);
+        if (s->msd != NULL) /* only where the MSD is returned */
+            snprintf(msd_words, sizeof msd_words, ", MSD %.2g %%", 100.0 * e_msd);
         gm_scene_warn(s,
                       "%s is a tracer: the extended model solves it from its own kinetic "
                       "equation in the gas's HCS, without a closure, by a seeded Monte-Carlo of "
                       "%zu test particles (docs/theory.md 6.11); its statistical errors (one "
-                      "standard error): temperatures %.2g %%, D %.2g %%, MSD %.2g %%",
+                      "standard error): temperatures %.2g %%, D %.2g %%%s",
                       label, samples[k], 100.0 * e_T, 100.0 * s->tracer_error[3 * k + 1],
-                      100.0 * e_msd);
+                      msd_words);
         if (!(r.D > 3.0 * fabs(r.D_err)))
             gm_scene_warn(s,
                           "accuracy degraded: the Green-Kubo D of %s, %.3g, is within three "
@@ -347,6 +349,16 @@ int gm_scene_hcs_with_tracers(gm_scene *s, double xi_paper, double relax_paper, 
     if (status != GM_OK) {
         free(block);
         return status;
+    }
+    if (host[0] != 0) {
+        /* the scale: the first species' T_tr is a statistical output here */
+        char label[GM_SCENE_LABEL_SIZE];
+        gm_scene_warn(s,
+                      "the first species, %s, is a tracer: its temperature is an output of the "
+                      "tracer solve (T_tr = %.6g against the requested %.6g, within its "
+                      "statistical error); the scale is held by the gas, at the paper "
+                      "model's temperature for it",
+                      gm_scene_species_label(s, 0, label), s->T_tr[0], s->T_tr0[0]);
     }
     if (block != NULL) {
         s->a20 = block;
