@@ -552,11 +552,31 @@ static void hcs_shift(gm_scene *s, const double *T_tr_p, const double *T_rot_p, 
     }
 }
 
+void gm_scene_hcs_series(gm_scene *s)
+{
+    const gm_mixture *mix = s->mix;
+    size_t n = mix->n, nt = s->n_times;
+    for (size_t j = 0; j < nt && (s->T_tr_series || s->tau_v_series); j++) {
+        double h = gm_haff_factor(s->times[j], s->tau0);
+        for (size_t k = 0; k < n; k++) {
+            size_t p = k * nt + j;
+            if (s->T_tr_series) {
+                s->T_tr_series[p] = s->T_tr[k] * h * h;
+                s->T_rot_series[p] = mix->rotates[k] ? s->T_rot[k] * h * h : NAN;
+            }
+            if (s->tau_v_series) {
+                s->tau_v_series[p] = s->tau_v[k] / h;
+                s->D_series[p] = s->D[k] * h;
+            }
+        }
+    }
+}
+
 /* The HCS path: Haff's law and the closed-form MSD; no ODE. */
 static int solve_hcs(gm_scene *s, gm_error *err)
 {
     const gm_mixture *mix = s->mix;
-    size_t n = mix->n, nt = s->n_times;
+    size_t n = mix->n;
     gm_hcs_workspace *w = gm_hcs_alloc(mix);
     if (w == NULL)
         return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the HCS solver");
@@ -668,22 +688,7 @@ static int solve_hcs(gm_scene *s, gm_error *err)
                           exponent, decades);
     }
 
-    if (s->T_tr_series || s->tau_v_series) {
-        for (size_t j = 0; j < nt; j++) {
-            double h = gm_haff_factor(s->times[j], tau0);
-            for (size_t k = 0; k < n; k++) {
-                size_t p = k * nt + j;
-                if (s->T_tr_series) {
-                    s->T_tr_series[p] = s->T_tr[k] * h * h;
-                    s->T_rot_series[p] = mix->rotates[k] ? s->T_rot[k] * h * h : NAN;
-                }
-                if (s->tau_v_series) {
-                    s->tau_v_series[p] = s->tau_v[k] / h;
-                    s->D_series[p] = s->D[k] * h;
-                }
-            }
-        }
-    }
+    gm_scene_hcs_series(s);
     int status_msd = s->msd ? msd_rows_hcs(s, tau0, tau_par, tau_perp, f_par) : GM_OK;
     free(tau_par);
     if (status_msd != GM_OK)

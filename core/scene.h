@@ -166,6 +166,11 @@ int gm_scene_is_kinetic_tracer(const gm_scene *s, size_t k);
  * the caller then takes the closure's path. */
 int gm_scene_hcs_with_tracers(gm_scene *s, double xi_paper, double relax_paper, gm_error *err);
 
+/* The HCS series of every species from its values at t = 0 and s->tau0
+ * (Haff's law: T falls as h^2, tau_v grows as 1/h, D falls as h with
+ * h = gm_haff_factor(t, tau0)), into whichever series the scene has. */
+void gm_scene_hcs_series(gm_scene *s);
+
 /* How a warning names species k: by the scene's names when it has them,
  * else by its position counted from 1 ("species 2").  Returns buf. */
 #define GM_SCENE_LABEL_SIZE 96

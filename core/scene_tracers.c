@@ -370,20 +370,6 @@ int gm_scene_hcs_with_tracers(gm_scene *s, double xi_paper, double relax_paper, 
         s->cooling_rate_tr[k] = xi;
         s->cooling_rate_rot[k] = mix->rotates[k] ? xi : NAN;
     }
-    /* the series of every species from its values at t = 0 (Haff's law) */
-    for (size_t j = 0; j < nt && (s->T_tr_series || s->tau_v_series); j++) {
-        double f = gm_haff_factor(s->times[j], tau0);
-        for (size_t k = 0; k < n; k++) {
-            size_t p = k * nt + j;
-            if (s->T_tr_series) {
-                s->T_tr_series[p] = s->T_tr[k] * f * f;
-                s->T_rot_series[p] = mix->rotates[k] ? s->T_rot[k] * f * f : NAN;
-            }
-            if (s->tau_v_series) {
-                s->tau_v_series[p] = s->tau_v[k] / f;
-                s->D_series[p] = s->D[k] * f;
-            }
-        }
-    }
+    gm_scene_hcs_series(s);
     return GM_OK;
 }
