@@ -333,6 +333,10 @@ static void gm_render_meta(const gm_request *req, gm_buf *b)
         if (s->model == GM_MODEL_EXTENDED) {
             gm_json_put_key(b, "closure", 0);
             gm_json_put_string(b, hcs_closure_name(s->hcs_state));
+            if (s->kinetic_error != NULL) { /* scene_kinetic.h */
+                gm_json_put_key(b, "temperatures", 0);
+                gm_json_put_string(b, "kinetic_iterate");
+            }
             if (s->tracer_error != NULL) { /* tracers from their own kinetic equation */
                 gm_json_put_key(b, "tracers", 0);
                 gm_json_put_string(b, "kinetic_monte_carlo");

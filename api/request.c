@@ -44,6 +44,7 @@ typedef struct gm_input {
     gm_pair_in *pairs; /* restitution.pairs, malloc'ed; NULL when absent */
     size_t n_pairs;
     int model;                               /* gm_model; -1 when invalid */
+    int kinetic_iterate;                     /* gm_kinetic_iterate_mode; -1 when invalid */
     int pair_correlation, start, integrator; /* -1 when invalid */
     double tolerance;
     int has_tolerance;
@@ -55,8 +56,9 @@ typedef struct gm_input {
     int times_packed; /* times is the packed array (cJSON's allocator) */
 } gm_input;
 
-static const char *const gm_top_fields[] = {"species", "restitution", "pair_correlation", "start",
-                                            "times",   "tolerance",   "integrator",       "model"};
+static const char *const gm_top_fields[] = {"species",    "restitution", "pair_correlation",
+                                            "start",      "times",       "tolerance",
+                                            "integrator", "model",       "kinetic_iterate"};
 enum {
     TOP_SPECIES,
     TOP_RESTITUTION,
@@ -65,7 +67,8 @@ enum {
     TOP_TIMES,
     TOP_TOLERANCE,
     TOP_INTEGRATOR,
-    TOP_MODEL
+    TOP_MODEL,
+    TOP_KINETIC
 };
 
 static const char *const gm_species_fields[] = {"name",    "mass", "diameter", "density",
@@ -75,6 +78,8 @@ enum { SP_NAME, SP_MASS, SP_DIAMETER, SP_DENSITY, SP_INERTIA, SP_T_TR, SP_T_ROT 
 static const char *const gm_restitution_fields[] = {"normal", "tangential", "pairs"};
 static const char *const gm_pair_fields[] = {"species", "normal", "tangential"};
 static const char *const gm_model_names[] = {"paper", "extended"};
+/* in the order of gm_kinetic_iterate_mode */
+static const char *const gm_kinetic_names[] = {"auto", "always", "never"};
 static const char *const gm_grid_fields[] = {"from", "to", "points", "spacing"};
 enum { GRID_FROM, GRID_TO, GRID_POINTS, GRID_SPACING };
 
@@ -857,6 +862,7 @@ static void gm_build(gm_request *req, gm_input *in, const gm_api_options *opts, 
         }
     }
     s->model = (gm_model)in->model;
+    s->kinetic_iterate = (gm_kinetic_iterate_mode)in->kinetic_iterate;
     gm_mixture_set_pair_correlation(s->mix, (gm_pair_correlation)in->pair_correlation);
     if (gm_problem_count(p) > 0)
         return;
@@ -1032,6 +1038,18 @@ static int gm_request_from_tree(gm_request *req, gm_endpoint endpoint, const cJS
                             GM_INTEGRATOR_RK8PD, prob);
     in.model = gm_enum(f[TOP_MODEL], "/model", gm_model_names, GM_COUNT(gm_model_names),
                        GM_MODEL_PAPER, prob);
+    in.kinetic_iterate = gm_enum(f[TOP_KINETIC], "/kinetic_iterate", gm_kinetic_names,
+                                 GM_COUNT(gm_kinetic_names), GM_KINETIC_AUTO, prob);
+    /* the iterate refines the extended model's HCS: elsewhere a choice of
+     * it would be silently meaningless */
+    if (in.kinetic_iterate > GM_KINETIC_AUTO && in.model >= 0 && in.start >= 0 &&
+        (in.model != GM_MODEL_EXTENDED || in.start != GM_START_HCS))
+        gm_problem_add(prob, GM_PROBLEM_VALUE, "/kinetic_iterate",
+                       "\"%s\" needs \"model\": \"extended\" and \"start\": \"hcs\" (the "
+                       "kinetic iterate refines the extended model's HCS temperatures); got "
+                       "\"model\": \"%s\", \"start\": \"%s\"",
+                       gm_kinetic_names[in.kinetic_iterate], gm_model_names[in.model],
+                       in.start == GM_START_HCS ? "hcs" : "given");
     gm_check_start(&in, req, &dropped, prob);
     req->has_times = in.times_item != NULL;
     if (in.times_item == NULL && (endpoint == GM_ENDPOINT_MSD || endpoint == GM_ENDPOINT_SIMULATE))

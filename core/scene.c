@@ -15,6 +15,7 @@
 #include "limits.h"
 #include "msd.h"
 #include "extended.h"
+#include "scene_kinetic.h"
 #include "sonine2.h"
 #include "sonine2_spin.h"
 #include "spin_tail.h"
@@ -91,6 +92,7 @@ void gm_scene_free(gm_scene *s)
     free(s->spin_tail);
     free(s->hcs_shift);
     free(s->tracer_error);
+    free(s->kinetic_error);
     gm_mixture_free(s->mix);
     free(s->T_tr0);
     free(s);
@@ -573,6 +575,39 @@ void gm_scene_hcs_series(gm_scene *s)
 }
 
 /* The HCS path: Haff's law and the closed-form MSD; no ODE. */
+/* The kinetic iterate's statistical errors (scene_kinetic.h): into the
+ * error estimate (a temperature ratio carries both species' errors; D, the
+ * MSD and tau_v follow T_tr with sensitivity <= 1) and one warning. */
+static void kinetic_iterate_report(gm_scene *s)
+{
+    size_t n = s->mix->n;
+    const double *e = s->kinetic_error;
+    char label[GM_SCENE_LABEL_SIZE], list[GM_WARNING_SIZE] = "";
+    size_t used = 0;
+    for (size_t k = 0; k < n; k++) {
+        if (!isfinite(e[2 * k]))
+            continue;
+        double worst = fmax(e[2 * k], isfinite(e[2 * k + 1]) ? e[2 * k + 1] : 0.0);
+        s->error_estimate = fmax(s->error_estimate, hypot(worst, e[0]));
+        int w =
+            isfinite(e[2 * k + 1])
+                ? snprintf(list + used, sizeof list - used, "%s%s T_tr %.1f %%, T_rot %.1f %%",
+                           used ? "; " : "", gm_scene_species_label(s, k, label), 100 * e[2 * k],
+                           100 * e[2 * k + 1])
+                : snprintf(list + used, sizeof list - used, "%s%s T_tr %.1f %%", used ? "; " : "",
+                           gm_scene_species_label(s, k, label), 100 * e[2 * k]);
+        if (w < 0 || (size_t)w >= sizeof list - used)
+            break;
+        used += (size_t)w;
+    }
+    gm_scene_warn(s,
+                  "the temperatures are one kinetic iterate on the mixture-of-Maxwellians "
+                  "state (a tagged-particle Monte-Carlo of each species among partners drawn "
+                  "from it, docs/theory.md 6.12), since its spin moments are past the pole; "
+                  "their statistical errors: %s",
+                  list);
+}
+
 static int solve_hcs(gm_scene *s, gm_error *err)
 {
     const gm_mixture *mix = s->mix;
@@ -618,6 +653,19 @@ static int solve_hcs(gm_scene *s, gm_error *err)
         if (status == GM_OK)
             hcs_shift(s, T_tr_p, T_rot_p, xi_paper, xi);
         free(paper);
+        /* where the closure flags its own spin moments, the temperatures
+         * from one kinetic iterate on its state (scene_kinetic.h) */
+        if (status == GM_OK && gm_scene_needs_kinetic_iterate(s))
+            status = gm_scene_kinetic_iterate(
+                s, xi, res.relaxation_rate > 0 ? 1.0 / res.relaxation_rate : NAN, err);
+        else if (status == GM_OK && s->kinetic_iterate == GM_KINETIC_ALWAYS)
+            gm_scene_warn(s,
+                          "\"kinetic_iterate\": \"always\" is not applied here: the HCS is "
+                          "not a mixture of Maxwellians (meta.hcs.closure %s), whose components "
+                          "the iterate draws its partners from",
+                          s->hcs_state == GM_HCS_CUMULANTS     ? "cumulants"
+                          : s->hcs_state == GM_HCS_EQUILIBRIUM ? "maxwellian: equilibrium"
+                                                               : "maxwellian");
         if (status != GM_OK)
             return status;
     }
@@ -666,6 +714,9 @@ static int solve_hcs(gm_scene *s, gm_error *err)
                       "the inputs moves it far); temperatures are known to about %.1e and the "
                       "cooling rate to about %.1e relative, above the tolerance %.1e",
                       e_T, e_xi, s->tolerance);
+    /* the kinetic iterate's statistical error, after that numerical check */
+    if (s->kinetic_error != NULL)
+        kinetic_iterate_report(s);
 
     /* A perturbation of the ratios decays at a rate lambda(t) proportional
      * to sqrt(T), i.e. like (1 + t/tau0)^(-lambda tau0): a power law.  With
@@ -909,6 +960,8 @@ int gm_scene_solve(gm_scene *s, gm_error *err)
     s->hcs_state = GM_HCS_MAXWELLIAN; /* until the extended HCS finds another */
     free(s->tracer_error);
     s->tracer_error = NULL;
+    free(s->kinetic_error);
+    s->kinetic_error = NULL;
     s->ode_steps = 0;
     gm_mixture *mix = s->mix;
     if (!mix->prepared) {

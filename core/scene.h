@@ -39,6 +39,16 @@ enum {
  * HCS the non-Maxwellian temperatures of cumulants.h). */
 typedef enum { GM_MODEL_PAPER = 0, GM_MODEL_EXTENDED = 1 } gm_model;
 
+/* When the extended model's HCS temperatures come from one kinetic iterate
+ * on its mixture-of-Maxwellians state (scene_kinetic.h): where the closure
+ * flags its spin moments (auto), wherever the state is such a mixture
+ * (always), or never. */
+typedef enum {
+    GM_KINETIC_AUTO = 0,
+    GM_KINETIC_ALWAYS = 1,
+    GM_KINETIC_NEVER = 2
+} gm_kinetic_iterate_mode;
+
 /* Which state the HCS temperatures come from (docs/theory.md 6.6-6.9); the
  * solve records it once, and everything downstream (the drag, the memory,
  * the calibration groups, meta.hcs.closure) reads it from here. */
@@ -71,13 +81,14 @@ typedef struct gm_scene {
     double *T_tr0, *T_rot0;
     double *times; /* n_times values >= 0, any order */
     size_t n_times;
-    unsigned want;            /* GM_WANT_* flags */
-    double tolerance;         /* relative tolerance of the numerical path */
-    gm_integrator integrator; /* for the numerical path */
-    gm_model model;           /* GM_MODEL_PAPER unless asked; the solve sets it to
-                                 the model actually used (paper from a given start) */
-    double deadline;          /* gm_clock_seconds() value past which the
-                                 solve gives up with GM_EBUDGET; 0: none */
+    unsigned want;                           /* GM_WANT_* flags */
+    double tolerance;                        /* relative tolerance of the numerical path */
+    gm_integrator integrator;                /* for the numerical path */
+    gm_model model;                          /* GM_MODEL_PAPER unless asked; the solve sets it to
+                                                the model actually used (paper from a given start) */
+    gm_kinetic_iterate_mode kinetic_iterate; /* GM_KINETIC_AUTO unless asked */
+    double deadline;                         /* gm_clock_seconds() value past which the
+                                                solve gives up with GM_EBUDGET; 0: none */
     /* Optional starting guess of the HCS solver (length n_species each,
      * only ratios matter; NULL: equipartition).  A sweep passes the previous
      * point's HCS here (continuation); the caller owns the arrays. */
@@ -108,6 +119,10 @@ typedef struct gm_scene {
      * errors of its temperatures, D and MSD (the largest over the times) at
      * [3k], [3k+1], [3k+2]; NAN for the other species; NULL without such */
     double *tracer_error;
+    /* the extended model where its closure flags its spin moments: the
+     * relative errors of T_tr and T_rot at [2k], [2k+1] from one kinetic
+     * iterate (scene_kinetic.h; NAN for a tracer); NULL without it */
+    double *kinetic_error;
     /* a mixture state's parameters (superstat.h; the family from hcs_state) */
     double superstat_param[GM_SUPERSTAT_MAX_SPECIES][5];
     double tau0; /* 2/xi(0); NAN without cooling or for a given start */

@@ -73,6 +73,7 @@ static int host_scene(const gm_scene *s, const size_t *host, size_t nh, char *na
     h->tolerance = s->tolerance;
     h->integrator = s->integrator;
     h->model = GM_MODEL_EXTENDED;
+    h->kinetic_iterate = s->kinetic_iterate;
     h->deadline = s->deadline;
     if (s->hcs_guess_T_tr != NULL) {
         for (size_t a = 0; a < nh; a++) {
@@ -97,18 +98,7 @@ static int host_scene(const gm_scene *s, const size_t *host, size_t nh, char *na
  * over the warm-up and the observation. */
 static double events_per_sample(const gm_scene *s, size_t k, double warmup, double observe)
 {
-    const gm_mixture *mix = s->mix;
-    size_t n = mix->n;
-    double rate = 0.0;
-    for (size_t i = 0; i < n; i++) {
-        if (mix->density[i] <= 0.0)
-            continue;
-        double s_ki = mix->sigma_red[k * n + i];
-        double K = mix->density[i] * M_PI * s_ki * s_ki * mix->g2[k * n + i];
-        rate += K * (sqrt(3.0 * s->T_tr[k] / mix->mass[k]) +
-                     sqrt(8.0 * s->T_tr[i] / (M_PI * mix->mass[i])));
-    }
-    return 1.2 * rate * (warmup + observe);
+    return gm_tracer_hcs_event_rate(s->mix, k, s->T_tr) * (warmup + observe);
 }
 
 /* The reduced times of the request's times, ascending, with the order
@@ -237,6 +227,27 @@ int gm_scene_hcs_with_tracers(gm_scene *s, double xi_paper, double relax_paper, 
         return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the tracers' answer");
     }
     memset(s->superstat_param, 0, sizeof s->superstat_param);
+    free(s->kinetic_error);
+    s->kinetic_error = NULL;
+    if (h->kinetic_error != NULL) { /* the hosts' temperatures from a kinetic iterate */
+        s->kinetic_error = malloc(2 * n * sizeof *s->kinetic_error);
+        if (s->kinetic_error == NULL) {
+            gm_scene_free(h);
+            free(names);
+            free(guess);
+            free(paper);
+            free(block);
+            free(st);
+            free(order);
+            return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the tracers' answer");
+        }
+        for (size_t k = 0; k < 2 * n; k++)
+            s->kinetic_error[k] = NAN;
+        for (size_t a = 0; a < nh; a++) {
+            s->kinetic_error[2 * host[a]] = h->kinetic_error[2 * a];
+            s->kinetic_error[2 * host[a] + 1] = h->kinetic_error[2 * a + 1];
+        }
+    }
     for (size_t a = 0; a < nh; a++) {
         size_t k = host[a];
         s->T_tr[k] = h->T_tr[a];

@@ -694,3 +694,25 @@ double gm_superstat_dephased(const gm_mixture *mix, size_t k, int family,
         }
     return num / den;
 }
+
+size_t gm_superstat_components(const gm_mixture *mix, size_t k, int family,
+                               const double param[GM_SUPERSTAT_MAX_SPECIES][5], double *weight,
+                               double *theta_v, double *theta_w)
+{
+    double z[K], w[K];
+    if (hermite_rule(z, w) != GM_OK)
+        return 0;
+    const double *p = param[k];
+    for (size_t a = 0; a < K; a++)
+        for (size_t b = 0; b < K; b++) {
+            size_t c = K * a + b;
+            weight[c] = w[a] * w[b];
+            if (mix->rotates[k])
+                component_temps(family, p, z[a], z[b], &theta_v[c], &theta_w[c]);
+            else {
+                theta_v[c] = exp(p[0] + p[1] * z[a]);
+                theta_w[c] = NAN;
+            }
+        }
+    return K * K;
+}

@@ -130,4 +130,16 @@ double gm_superstat_dephased(const gm_mixture *mix, size_t k, int family,
                              const double param[GM_SUPERSTAT_MAX_SPECIES][5], double S,
                              double kappa);
 
+/* The components of species k's distribution in the state param: weight[c]
+ * (summing to 1), the velocity temperature theta_v[c] and the spin
+ * temperature theta_w[c] (NAN for a species that does not rotate) at each
+ * of the GM_SUPERSTAT_COMPONENTS node pairs the balances were solved on, so
+ * that a sampler draws exactly the state the closure describes (a component
+ * by its weight, then a product Maxwellian at its two temperatures).
+ * Returns the count, 0 when out of memory. */
+#define GM_SUPERSTAT_COMPONENTS (GM_SUPERSTAT_NODES * GM_SUPERSTAT_NODES)
+size_t gm_superstat_components(const gm_mixture *mix, size_t k, int family,
+                               const double param[GM_SUPERSTAT_MAX_SPECIES][5], double *weight,
+                               double *theta_v, double *theta_w);
+
 #endif

@@ -19,8 +19,24 @@ typedef struct bath {
     gm_dsmc_pair pair;
     double K;          /* n_i pi sigma_ki^2 g2_ki: rate = K |V - c| */
     double sd_v, sd_w; /* per-component standard deviations of c and w */
-    double mean_speed; /* <|c|> = sqrt(8 T/(pi m)) */
+    double mean_speed; /* <|c|> = sqrt(8 T/(pi m)), over the components */
+    /* a bath species given as components (0: one Maxwellian, sd_v, sd_w):
+     * cumulative weights for drawing from f and from |c| f, and each
+     * component's standard deviations */
+    size_t nc;
+    double cum_f[GM_TRACER_HCS_MAX_COMPONENTS], cum_speed[GM_TRACER_HCS_MAX_COMPONENTS];
+    double comp_sd_v[GM_TRACER_HCS_MAX_COMPONENTS], comp_sd_w[GM_TRACER_HCS_MAX_COMPONENTS];
 } bath;
+
+/* A component drawn with the cumulative weights cum[0..nc). */
+static size_t pick_component(gm_rng *rng, const double *cum, size_t nc)
+{
+    double u = gm_rng_uniform(rng) * cum[nc - 1];
+    size_t j = 0;
+    while (j + 1 < nc && u >= cum[j])
+        j++;
+    return j;
+}
 
 /* Sums per batch, turned into means and standard errors at the end. */
 typedef struct batch_sums {
@@ -85,17 +101,30 @@ static int draw_partner(gm_rng *rng, const bath *bt, const double V[3], double v
 {
     double speed = sqrt(dot3(V, V));
     double u = gm_rng_uniform(rng) * (v_bound + bt->mean_speed);
+    double sd_v = bt->sd_v, sd_w = bt->sd_w;
     if (u < v_bound) {
         if (u >= speed)
             return 0;
+        if (bt->nc > 0) {
+            size_t j = pick_component(rng, bt->cum_f, bt->nc);
+            sd_v = bt->comp_sd_v[j];
+            sd_w = bt->comp_sd_w[j];
+        }
         for (int k = 0; k < 3; k++)
-            c[k] = bt->sd_v * gm_rng_normal(rng);
+            c[k] = sd_v * gm_rng_normal(rng);
     } else {
+        /* with components: one drawn by its share of <|c|> (w_j sqrt(theta_j)),
+         * then the speed-weighted Maxwellian of that component */
+        if (bt->nc > 0) {
+            size_t j = pick_component(rng, bt->cum_speed, bt->nc);
+            sd_v = bt->comp_sd_v[j];
+            sd_w = bt->comp_sd_w[j];
+        }
         /* speed-weighted Maxwellian: |c|^2 = 2 a (E1 + E2), a = sd_v^2 (the
          * speed density c^3 e^(-c^2/2a) is Gamma(2) in c^2/2a), direction
          * uniform */
         double e1 = -log(gm_rng_uniform_pos(rng)), e2 = -log(gm_rng_uniform_pos(rng));
-        double cs = bt->sd_v * sqrt(2.0 * (e1 + e2));
+        double cs = sd_v * sqrt(2.0 * (e1 + e2));
         double z[3], zz;
         do {
             for (int k = 0; k < 3; k++)
@@ -111,7 +140,7 @@ static int draw_partner(gm_rng *rng, const bath *bt, const double V[3], double v
     if (!(gs > 0) || gm_rng_uniform(rng) * (speed + cs) >= gs)
         return 0;
     for (int k = 0; k < 3; k++)
-        w[k] = bt->sd_w * gm_rng_normal(rng);
+        w[k] = sd_w * gm_rng_normal(rng); /* the spin of the same component */
     return 1;
 }
 
@@ -196,14 +225,84 @@ static int run_particle(gm_rng *rng, const bath *baths, size_t nb, double inv_ta
     }
 }
 
+/* Bath species i as its comp->n components: the cumulative weights, each
+ * component's standard deviations and the mean speed over them (a species
+ * the bath set-up gave no spin keeps none).  Returns 0 when the components
+ * are not a distribution (a weight or temperature not finite and >= 0). */
+static int set_components(bath *bt, const gm_mixture *mix, size_t i,
+                          const gm_tracer_bath_components *comp, double I_i)
+{
+    size_t nc = comp->n, off = i * nc;
+    double f = 0.0, sp = 0.0;
+    for (size_t c = 0; c < nc; c++) {
+        double w = comp->weight[off + c], tv = comp->theta_v[off + c];
+        double tw = comp->theta_w != NULL ? comp->theta_w[off + c] : NAN;
+        if (!(w >= 0) || !(tv > 0) || !isfinite(w) || !isfinite(tv))
+            return 0;
+        f += w;
+        sp += w * sqrt(tv);
+        bt->cum_f[c] = f;
+        bt->cum_speed[c] = sp;
+        bt->comp_sd_v[c] = sqrt(tv / mix->mass[i]);
+        bt->comp_sd_w[c] = bt->sd_w > 0 && tw > 0 && isfinite(tw) ? sqrt(tw / I_i) : 0.0;
+    }
+    if (!(f > 0))
+        return 0;
+    bt->nc = nc;
+    bt->mean_speed = sqrt(8.0 / (M_PI * mix->mass[i])) * sp / f;
+    return 1;
+}
+
+static int solve(const gm_mixture *mix, size_t k, const gm_tracer_bath_components *comp,
+                 const double *T_tr, const double *T_rot, double xi, const double *s_times,
+                 size_t nt, const gm_tracer_hcs_options *opt, gm_tracer_hcs_result *res,
+                 double *msd, double *msd_err, gm_error *err);
+
+double gm_tracer_hcs_event_rate(const gm_mixture *mix, size_t k, const double *T_tr)
+{
+    size_t n = mix->n;
+    double rate = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        if (mix->density[i] <= 0.0)
+            continue;
+        double s_ki = mix->sigma_red[k * n + i];
+        double K = mix->density[i] * M_PI * s_ki * s_ki * mix->g2[k * n + i];
+        rate +=
+            K * (sqrt(3.0 * T_tr[k] / mix->mass[k]) + sqrt(8.0 * T_tr[i] / (M_PI * mix->mass[i])));
+    }
+    return 1.2 *
+           rate; /* the window's bound is up to 5 % above the rate, and |V| above sqrt(3T/m) */
+}
+
 int gm_tracer_hcs(const gm_mixture *mix, size_t k, const double *T_tr, const double *T_rot,
                   double xi, const double *s_times, size_t nt, const gm_tracer_hcs_options *opt,
                   gm_tracer_hcs_result *res, double *msd, double *msd_err, gm_error *err)
 {
+    if (k >= mix->n || mix->density[k] != 0.0)
+        return gm_fail(err, GM_EINVAL, (int)k, "density", "the tracer solve needs density 0");
+    return solve(mix, k, NULL, T_tr, T_rot, xi, s_times, nt, opt, res, msd, msd_err, err);
+}
+
+int gm_tracer_hcs_tagged(const gm_mixture *mix, size_t k, const gm_tracer_bath_components *comp,
+                         const double *T_tr, const double *T_rot, double xi, const double *s_times,
+                         size_t nt, const gm_tracer_hcs_options *opt, gm_tracer_hcs_result *res,
+                         double *msd, double *msd_err, gm_error *err)
+{
+    if (k >= mix->n)
+        return gm_fail(err, GM_EINVAL, -1, "", "tagged-particle solve: no such species");
+    if (comp != NULL && (comp->n == 0 || comp->n > GM_TRACER_HCS_MAX_COMPONENTS ||
+                         comp->weight == NULL || comp->theta_v == NULL))
+        return gm_fail(err, GM_EINVAL, (int)k, "", "tagged-particle solve: bad components");
+    return solve(mix, k, comp, T_tr, T_rot, xi, s_times, nt, opt, res, msd, msd_err, err);
+}
+
+static int solve(const gm_mixture *mix, size_t k, const gm_tracer_bath_components *comp,
+                 const double *T_tr, const double *T_rot, double xi, const double *s_times,
+                 size_t nt, const gm_tracer_hcs_options *opt, gm_tracer_hcs_result *res,
+                 double *msd, double *msd_err, gm_error *err)
+{
     const int B = GM_TRACER_HCS_BATCHES;
     size_t n = mix->n;
-    if (k >= n || mix->density[k] != 0.0)
-        return gm_fail(err, GM_EINVAL, (int)k, "density", "the tracer solve needs density 0");
     if (opt == NULL || opt->samples == 0 || opt->samples % B != 0 || !(opt->warmup > 0) ||
         !(opt->rewarm > 0) || !(opt->u_D > 0) || !(xi >= 0) || !isfinite(xi))
         return gm_fail(err, GM_EINVAL, (int)k, "", "tracer solve: bad options");
@@ -229,6 +328,13 @@ int gm_tracer_hcs(const gm_mixture *mix, size_t k, const double *T_tr, const dou
         double I_i = mix->inertia[i] * mix->mass[i] * mix->diameter[i] * mix->diameter[i] / 4.0;
         bt->sd_w = mix->rotates[i] && I_i > 0 && isfinite(T_rot[i]) ? sqrt(T_rot[i] / I_i) : 0.0;
         bt->mean_speed = sqrt(8.0 * T_tr[i] / (M_PI * mix->mass[i]));
+        bt->nc = 0;
+        if (comp != NULL && !set_components(bt, mix, i, comp, I_i)) {
+            free(baths);
+            free(sums_block);
+            return gm_fail(err, GM_EINVAL, (int)i, "",
+                           "tagged-particle solve: the bath's components are not a distribution");
+        }
     }
     if (nb == 0) {
         free(baths);

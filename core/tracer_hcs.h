@@ -79,4 +79,33 @@ int gm_tracer_hcs(const gm_mixture *mix, size_t k, const double *T_tr, const dou
                   double xi, const double *s_times, size_t nt, const gm_tracer_hcs_options *opt,
                   gm_tracer_hcs_result *res, double *msd, double *msd_err, gm_error *err);
 
+/* About how many candidate events per unit of reduced time a particle of
+ * species k at the temperatures T_tr meets in the bath of the species of
+ * positive density (Maxwellian; the thinning's bound, with its excess):
+ * what a solve of a given length costs, before running it. */
+double gm_tracer_hcs_event_rate(const gm_mixture *mix, size_t k, const double *T_tr);
+
+/* The distribution of every bath species as a mixture of product
+ * Maxwellians: species i's component c has the weight weight[i n + c] and
+ * the temperatures theta_v[i n + c], theta_w[i n + c] (theta_w NULL, or NAN
+ * entries, where a species does not rotate); n <= GM_TRACER_HCS_MAX_COMPONENTS. */
+#define GM_TRACER_HCS_MAX_COMPONENTS 32
+typedef struct gm_tracer_bath_components {
+    size_t n;
+    const double *weight, *theta_v, *theta_w;
+} gm_tracer_bath_components;
+
+/* As gm_tracer_hcs for a tagged particle of any species k, density 0 or
+ * not: its kinetic equation is linear in it whatever its density (the
+ * tagged particles of a species are a tracer of that species), the bath is
+ * every species of positive density, k's own included, drawn from comp
+ * (NULL: Maxwellian at T_tr, T_rot as gm_tracer_hcs).  With comp, T_tr and
+ * T_rot give the start and whether a bath species' spin is drawn at all
+ * (T_rot finite); the components give its distribution.  Errors as
+ * gm_tracer_hcs, and GM_EINVAL for components that are not a distribution. */
+int gm_tracer_hcs_tagged(const gm_mixture *mix, size_t k, const gm_tracer_bath_components *comp,
+                         const double *T_tr, const double *T_rot, double xi, const double *s_times,
+                         size_t nt, const gm_tracer_hcs_options *opt, gm_tracer_hcs_result *res,
+                         double *msd, double *msd_err, gm_error *err);
+
 #endif

@@ -1,0 +1,113 @@
+/* One kinetic iterate of the extended model's temperatures: scene_kinetic.h. */
+#include "scene_kinetic.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "spin_tail.h"
+#include "superstat.h"
+#include "tracer_hcs.h"
+#include "transport.h"
+
+int gm_scene_needs_kinetic_iterate(const gm_scene *s)
+{
+    if (s->kinetic_iterate == GM_KINETIC_NEVER || !gm_hcs_is_mixture(s->hcs_state))
+        return 0;
+    if (s->kinetic_iterate == GM_KINETIC_ALWAYS)
+        return 1;
+    if (s->spin_tail == NULL)
+        return 0;
+    for (size_t k = 0; k < s->mix->n; k++)
+        if (s->mix->density[k] > 0.0 && s->spin_tail[k] <= GM_SPIN_TAIL_MIN)
+            return 1;
+    return 0;
+}
+
+int gm_scene_kinetic_iterate(gm_scene *s, double xi, double relax, gm_error *err)
+{
+    const gm_mixture *mix = s->mix;
+    size_t n = mix->n;
+    enum { C = GM_SUPERSTAT_COMPONENTS };
+    int family =
+        s->hcs_state == GM_HCS_COUPLED_MIXTURE ? GM_SUPERSTAT_COUPLED : GM_SUPERSTAT_LOGNORMAL;
+    double *block = malloc((3 * C + 4) * n * sizeof *block);
+    double *error = malloc(2 * n * sizeof *error);
+    if (block == NULL || error == NULL) {
+        free(block);
+        free(error);
+        return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the kinetic iterate");
+    }
+    double *weight = block, *theta_v = block + C * n, *theta_w = block + 2 * C * n;
+    double *T_tr = block + 3 * C * n, *T_rot = T_tr + n, *rel_tr = T_rot + n, *rel_rot = rel_tr + n;
+    /* the closure's state, its components exactly as it solved them; a
+     * tracer (density 0) is no partner, and its components are not read */
+    for (size_t i = 0; i < n && i < GM_SUPERSTAT_MAX_SPECIES; i++)
+        if (gm_superstat_components(mix, i, family, s->superstat_param, weight + i * C,
+                                    theta_v + i * C, theta_w + i * C) != C) {
+            free(block);
+            free(error);
+            return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the kinetic iterate");
+        }
+    gm_tracer_bath_components comp = {C, weight, theta_v, theta_w};
+    int status = GM_OK;
+    for (size_t k = 0; k < n && status == GM_OK; k++) {
+        T_tr[k] = s->T_tr[k];
+        T_rot[k] = s->T_rot[k];
+        rel_tr[k] = rel_rot[k] = NAN;
+        if (mix->density[k] <= 0.0)
+            continue;
+        /* the length: the Green-Kubo window of tracer_hcs in the paper's
+         * tau_v, a warm-up of many relaxation times, each batch one chain
+         * (re-warmed briefly between particles, already stationary); the
+         * samples: what GM_KINETIC_EVENTS buys */
+        double tau_v = gm_tau_v(mix, k, s->T_tr, s->T_rot);
+        double u_D = 8.0 * tau_v;
+        double warm = 32.0 * (isfinite(relax) && relax > 0 ? relax : u_D);
+        double rewarm = u_D / 8.0;
+        double observe = u_D * (1.0 + (GM_TRACER_HCS_ORIGINS - 1.0) / GM_TRACER_HCS_LAG_SLOTS);
+        double rate = gm_tracer_hcs_event_rate(mix, k, s->T_tr);
+        double fixed = GM_TRACER_HCS_BATCHES * rate * warm;
+        double per = rate * (rewarm + observe);
+        double can = per > 0 && isfinite(per) ? (GM_KINETIC_EVENTS - fixed) / per : 0.0;
+        size_t samples = can < GM_KINETIC_SAMPLES_MIN   ? GM_KINETIC_SAMPLES_MIN
+                         : can > GM_KINETIC_SAMPLES_MAX ? GM_KINETIC_SAMPLES_MAX
+                                                        : (size_t)can;
+        samples -= samples % GM_TRACER_HCS_BATCHES;
+        gm_tracer_hcs_options o = {samples, GM_KINETIC_SEED + k, warm, rewarm, 0, u_D, s->deadline};
+        gm_tracer_hcs_result r;
+        status = gm_tracer_hcs_tagged(mix, k, &comp, s->T_tr, s->T_rot, xi, NULL, 0, &o, &r, NULL,
+                                      NULL, err);
+        if (status != GM_OK)
+            break;
+        T_tr[k] = r.T_tr;
+        rel_tr[k] = GM_KINETIC_ERROR_INFLATION * r.T_tr_err / r.T_tr;
+        if (mix->rotates[k]) {
+            T_rot[k] = r.T_rot;
+            rel_rot[k] = GM_KINETIC_ERROR_INFLATION * r.T_rot_err / r.T_rot;
+        }
+    }
+    if (status != GM_OK) {
+        free(block);
+        free(error);
+        return status;
+    }
+    /* the scale: the first species keeps its T_tr (the request's) */
+    double scale = s->T_tr[0] / T_tr[0];
+    for (size_t k = 0; k < n; k++) {
+        if (mix->density[k] <= 0.0)
+            continue;
+        s->T_tr[k] = k == 0 ? s->T_tr[0] : T_tr[k] * scale;
+        if (mix->rotates[k])
+            s->T_rot[k] = T_rot[k] * scale;
+        error[2 * k] = rel_tr[k];
+        error[2 * k + 1] = rel_rot[k];
+    }
+    for (size_t k = 0; k < n; k++)
+        if (!(mix->density[k] > 0.0))
+            error[2 * k] = error[2 * k + 1] = NAN;
+    free(s->kinetic_error);
+    s->kinetic_error = error;
+    free(block);
+    return GM_OK;
+}

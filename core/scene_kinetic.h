@@ -1,0 +1,56 @@
+/* The extended model's temperatures where its closure says it cannot hold
+ * the spin distribution (docs/theory.md 6.12): one kinetic iterate.
+ *
+ * The mixture of Maxwellians (superstat.h) solves the HCS balances of the
+ * energies and their squares.  Where a species' spin has a power-law tail
+ * whose fourth moment diverges (spin_tail.h: exponent <= GM_SPIN_TAIL_MIN),
+ * the squares it balances do not exist, and the temperatures it returns for
+ * that mixture are the least certain part of it.  Every species' own
+ * distribution, though, obeys a linear kinetic equation once its partners
+ * are given: a tagged particle of species k in the mixture (tracer_hcs.h,
+ * gm_tracer_hcs_tagged).  With the partners drawn from the closure's state
+ * -- its components exactly as the closure solved them -- the stationary
+ * state of that equation is one iterate of the Boltzmann equation from the
+ * closure: it has no moment to truncate, and its only approximation is the
+ * partners' distribution, which enters each species' energies through the
+ * partners' second moments and their correlations (and, for a light
+ * species among heavies, barely at all).  Each species' T_tr and T_rot come
+ * from it, in the scale of the first species; the cooling rate, the
+ * cumulants and the memory's drag stay the closure's.
+ *
+ * By default the iterate is paid only where the closure flags itself: a
+ * mixture state with a spin tail past the pole; a request may ask for it
+ * wherever the state is a mixture, or never (gm_kinetic_iterate_mode). */
+#ifndef GM_SCENE_KINETIC_H
+#define GM_SCENE_KINETIC_H
+
+#include "scene.h"
+
+/* Candidate events per species (0.2-0.4 us each): the samples follow from
+ * the cost of one (docs/theory.md 6.12 has the error against it). */
+#define GM_KINETIC_EVENTS 4e6
+#define GM_KINETIC_SAMPLES_MIN 1024
+#define GM_KINETIC_SAMPLES_MAX 131072
+/* The seed of every iterate: answers are reproducible. */
+#define GM_KINETIC_SEED 0x6b696e6574696373u
+/* Where the spin's fourth moment diverges, the batch means of T_rot have
+ * no finite variance, and their spread understates the error: over six
+ * seeds on the paper's Fig. 2 mixture the spread of the light species'
+ * T_rot/T_tr was 1.8 times the batches' standard error.  The reported
+ * error is the batches' times this. */
+#define GM_KINETIC_ERROR_INFLATION 2.0
+
+/* 1 when the scene's HCS is a mixture of Maxwellians and s->kinetic_iterate
+ * asks for the iterate there: always, or (auto) where some species' spin
+ * tail is past the closure's pole (s->spin_tail <= GM_SPIN_TAIL_MIN). */
+int gm_scene_needs_kinetic_iterate(const gm_scene *s);
+
+/* Replaces s->T_tr, s->T_rot of every species of positive density by the
+ * iterate's, rescaled so that the first species keeps its T_tr, and fills
+ * s->kinetic_error (the relative errors of T_tr and T_rot at [2k], [2k+1]).
+ * xi is the closure's cooling rate, relax its relaxation time (sets the
+ * warm-up).  Returns GM_OK, GM_ENOMEM, GM_EBUDGET (the deadline), with err
+ * filled; the temperatures are untouched on failure. */
+int gm_scene_kinetic_iterate(gm_scene *s, double xi, double relax, gm_error *err);
+
+#endif
