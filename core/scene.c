@@ -650,9 +650,6 @@ static int solve_hcs(gm_scene *s, gm_error *err)
         memcpy(T_rot_p, s->T_rot, n * sizeof *T_rot_p);
         double xi_paper = xi;
         status = nonmaxwellian_hcs(s, &xi, err);
-        if (status == GM_OK)
-            hcs_shift(s, T_tr_p, T_rot_p, xi_paper, xi);
-        free(paper);
         /* where the closure flags its own spin moments, the temperatures
          * from one kinetic iterate on its state (scene_kinetic.h) */
         if (status == GM_OK && gm_scene_needs_kinetic_iterate(s))
@@ -666,6 +663,9 @@ static int solve_hcs(gm_scene *s, gm_error *err)
                           s->hcs_state == GM_HCS_CUMULANTS     ? "cumulants"
                           : s->hcs_state == GM_HCS_EQUILIBRIUM ? "maxwellian: equilibrium"
                                                                : "maxwellian");
+        if (status == GM_OK) /* the served HCS's move from the paper's */
+            hcs_shift(s, T_tr_p, T_rot_p, xi_paper, xi);
+        free(paper);
         if (status != GM_OK)
             return status;
     }

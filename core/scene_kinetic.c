@@ -92,14 +92,23 @@ int gm_scene_kinetic_iterate(gm_scene *s, double xi, double relax, gm_error *err
         free(error);
         return status;
     }
-    /* the scale: the first species keeps its T_tr (the request's) */
+    /* the scale: the first species keeps its T_tr (the request's); the
+     * state keeps the closure's shape (its spreads and correlation, the
+     * answer's cumulants) at the new temperatures, so that the drag of
+     * the memory and the answer describe one state */
     double scale = s->T_tr[0] / T_tr[0];
     for (size_t k = 0; k < n; k++) {
         if (mix->density[k] <= 0.0)
             continue;
-        s->T_tr[k] = k == 0 ? s->T_tr[0] : T_tr[k] * scale;
-        if (mix->rotates[k])
+        double T_new = k == 0 ? s->T_tr[0] : T_tr[k] * scale;
+        if (k < GM_SUPERSTAT_MAX_SPECIES)
+            s->superstat_param[k][0] += log(T_new / s->T_tr[k]);
+        s->T_tr[k] = T_new;
+        if (mix->rotates[k]) {
+            if (k < GM_SUPERSTAT_MAX_SPECIES)
+                s->superstat_param[k][2] += log(T_rot[k] * scale / s->T_rot[k]);
             s->T_rot[k] = T_rot[k] * scale;
+        }
         error[2 * k] = rel_tr[k];
         error[2 * k + 1] = rel_rot[k];
     }

@@ -15,8 +15,10 @@
  * partners' distribution, which enters each species' energies through the
  * partners' second moments and their correlations (and, for a light
  * species among heavies, barely at all).  Each species' T_tr and T_rot come
- * from it, in the scale of the first species; the cooling rate, the
- * cumulants and the memory's drag stay the closure's.
+ * from it, in the scale of the first species; the cooling rate and the
+ * cumulants stay the closure's, and its state is moved to the new
+ * temperatures with its shape kept (the drag of the memory is that
+ * state's).
  *
  * By default the iterate is paid only where the closure flags itself: a
  * mixture state with a spin tail past the pole; a request may ask for it
@@ -46,7 +48,8 @@
 int gm_scene_needs_kinetic_iterate(const gm_scene *s);
 
 /* Replaces s->T_tr, s->T_rot of every species of positive density by the
- * iterate's, rescaled so that the first species keeps its T_tr, and fills
+ * iterate's, rescaled so that the first species keeps its T_tr, moves
+ * s->superstat_param to them (the log-means; the spreads stay), and fills
  * s->kinetic_error (the relative errors of T_tr and T_rot at [2k], [2k+1]).
  * xi is the closure's cooling rate, relax its relaxation time (sets the
  * warm-up).  Returns GM_OK, GM_ENOMEM, GM_EBUDGET (the deadline), with err

@@ -354,7 +354,27 @@ for name, req in CASES.items():
     check("%s: meta.hcs.closure (%s) says what the groups say" % (name, family),
           (family in ("lognormal_mixture", "coupled_mixture")) == served and
           family in ("lognormal_mixture", "coupled_mixture", "cumulants", "maxwellian"))
-    if served:
+    iterated = ans["meta"]["hcs"].get("temperatures") == "kinetic_iterate"
+    if served and iterated:
+        # the temperatures are a kinetic iterate on the closure's state
+        # (docs/theory.md 6.12): the closure itself is the "never" answer
+        rc, out = run("temperatures", dict(req, model="extended", kinetic_iterate="never"))
+        closure = json.loads(out)
+        w = closure_residuals(req, closure)
+        check("%s: the closure under the kinetic iterate (\"never\") solves the mixture of "
+              "Maxwellians' balances (worst %.1e)" % (name, w), w < 1e-8, "%.3g" % w)
+        same = closure["cooling_rate"] == ans["cooling_rate"] and all(
+            a["cumulants"] == b["cumulants"] for a, b in
+            zip(closure["species"], ans["species"], strict=True))
+        moved = max(abs(a["T_rot"] / a["T_tr"] / (b["T_rot"] / b["T_tr"]) - 1) for a, b in
+                    zip(closure["species"], ans["species"], strict=True) if a["T_rot"] is not None)
+        check("%s: the iterate keeps the closure's cooling rate and cumulants, moves its "
+              "temperatures (T_rot/T_tr by up to %.1f %%), and says so" % (name, 100 * moved),
+              same and moved > 1e-3 and any("kinetic iterate" in x for x in ans["meta"]["warnings"]))
+    elif served:
+        check("%s: no kinetic iterate where the closure does not flag its spin moments"
+              % name, all(s.get("spin_tail_exponent") is None or s["spin_tail_exponent"] > 4
+                          for s in ans["species"]))
         w = closure_residuals(req, ans)
         check("%s: the answer solves the mixture of Maxwellians' balances of <E>, <E_w>, <E^2>, "
               "<E_w^2>, <E E_w> (worst %.1e)" % (name, w), w < 1e-8, "%.3g" % w)

@@ -12,7 +12,13 @@
  *     warm-up 12000 collisions per host particle);
  *   - its errors: bad input is refused, the answer is a function of the
  *     seed, and the batches' error bars are honest (two seeds agree within
- *     them). */
+ *     them);
+ *   - a bath given as components (gm_tracer_hcs_tagged, the kinetic
+ *     iterate of docs/theory.md 6.12) against the same bath as separate
+ *     Maxwellian species, one per component with its share of the density:
+ *     the two are the same kinetic equation, solved by two sampling paths;
+ *     and a tagged particle of a gas of positive density in that gas's own
+ *     equilibrium is at its temperature. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -186,6 +192,104 @@ static void test_refuses_and_repeats(void **state)
     gm_mixture_free(mix);
 }
 
+/* One bath species b (m = 1, sigma = 1, n = 0.02) as two components of
+ * equal weight, correlated (the hot velocities with the hot spins), and the
+ * same bath as two species b1, b2 of density 0.01 each, Maxwellian at the
+ * components' temperatures: a tagged tracer t (m = 3, sigma = 1.3) has one
+ * kinetic equation in both. */
+static gm_mixture *bath_mixture(int split, gm_error *e)
+{
+    gm_mixture *mix = gm_mixture_alloc(split ? 3 : 2);
+    assert_non_null(mix);
+    size_t nb = split ? 2 : 1;
+    for (size_t i = 0; i < nb; i++)
+        assert_int_equal(gm_mixture_set_species(mix, i, 1, 1, 0.02 / (double)nb, 0.4, e), GM_OK);
+    assert_int_equal(gm_mixture_set_species(mix, nb, 3, 1.3, 0, 0.4, e), GM_OK);
+    assert_int_equal(gm_mixture_set_restitution(mix, 0.8, 0.3, e), GM_OK);
+    assert_int_equal(gm_mixture_prepare(mix, e), GM_OK);
+    return mix;
+}
+
+static void test_components_are_species(void **state)
+{
+    (void)state;
+    gm_error e;
+    const double tv[2] = {0.1, 1.9}, tw[2] = {0.1, 3.9}, xi = 0.05;
+    gm_mixture *one = bath_mixture(0, &e), *two = bath_mixture(1, &e);
+    /* components: species-major, 2 per species (the tracer's are not read) */
+    double weight[4] = {0.5, 0.5, 1, 0}, theta_v[4] = {tv[0], tv[1], 1, 1};
+    double theta_w[4] = {tw[0], tw[1], 1, 1};
+    gm_tracer_bath_components comp = {2, weight, theta_v, theta_w};
+    double T1[2] = {1.0, 1.0}, R1[2] = {2.0, 1.0};
+    double T2[3] = {tv[0], tv[1], 1.0}, R2[3] = {tw[0], tw[1], 1.0};
+    gm_tracer_hcs_options o = {32768, 3, 200, 10, 0, 40, 0};
+    gm_tracer_hcs_result a, b;
+    assert_int_equal(
+        gm_tracer_hcs_tagged(one, 1, &comp, T1, R1, xi, NULL, 0, &o, &a, NULL, NULL, &e), GM_OK);
+    o.seed = 4;
+    assert_int_equal(gm_tracer_hcs(two, 2, T2, R2, xi, NULL, 0, &o, &b, NULL, NULL, &e), GM_OK);
+    printf("components: T_tr %.5f +- %.5f, T_rot %.5f +- %.5f, D %.4f +- %.4f\n", a.T_tr,
+           a.T_tr_err, a.T_rot, a.T_rot_err, a.D, a.D_err);
+    printf("species:    T_tr %.5f +- %.5f, T_rot %.5f +- %.5f, D %.4f +- %.4f\n", b.T_tr,
+           b.T_tr_err, b.T_rot, b.T_rot_err, b.D, b.D_err);
+    assert_true(within(a.T_tr, a.T_tr_err, b.T_tr, b.T_tr_err, 4.0, 0.0));
+    assert_true(within(a.T_rot, a.T_rot_err, b.T_rot, b.T_rot_err, 4.0, 0.0));
+    assert_true(within(a.D, a.D_err, b.D, b.D_err, 4.0, 0.0));
+    /* the same bath as one Maxwellian at the mean temperatures is another
+     * state: the comparison above can tell them apart */
+    gm_tracer_hcs_result c;
+    assert_int_equal(
+        gm_tracer_hcs_tagged(one, 1, NULL, T1, R1, xi, NULL, 0, &o, &c, NULL, NULL, &e), GM_OK);
+    printf("Maxwellian: T_tr %.5f +- %.5f, T_rot %.5f +- %.5f\n", c.T_tr, c.T_tr_err, c.T_rot,
+           c.T_rot_err);
+    assert_false(within(c.T_rot, c.T_rot_err, b.T_rot, b.T_rot_err, 4.0, 0.0) &&
+                 within(c.T_tr, c.T_tr_err, b.T_tr, b.T_tr_err, 4.0, 0.0));
+
+    /* components that are not a distribution, too many, or no species */
+    double bad_w[4] = {0.5, -0.5, 1, 0};
+    gm_tracer_bath_components bad = {2, bad_w, theta_v, theta_w};
+    assert_int_equal(
+        gm_tracer_hcs_tagged(one, 1, &bad, T1, R1, xi, NULL, 0, &o, &c, NULL, NULL, &e),
+        GM_EINVAL);
+    bad = comp;
+    bad.n = GM_TRACER_HCS_MAX_COMPONENTS + 1;
+    assert_int_equal(
+        gm_tracer_hcs_tagged(one, 1, &bad, T1, R1, xi, NULL, 0, &o, &c, NULL, NULL, &e),
+        GM_EINVAL);
+    assert_int_equal(
+        gm_tracer_hcs_tagged(one, 2, &comp, T1, R1, xi, NULL, 0, &o, &c, NULL, NULL, &e),
+        GM_EINVAL);
+    gm_mixture_free(one);
+    gm_mixture_free(two);
+}
+
+/* A tagged particle of the gas itself (density > 0) in the elastic rough
+ * gas's equilibrium, started far from it, relaxes to its temperatures. */
+static void test_tagged_particle_of_the_gas(void **state)
+{
+    (void)state;
+    gm_error e;
+    gm_mixture *mix = gm_mixture_alloc(1);
+    assert_int_equal(gm_mixture_set_species(mix, 0, 1, 1, 0.02, 0.4, &e), GM_OK);
+    /* elastic and perfectly rough: energy is conserved, equipartition */
+    assert_int_equal(gm_mixture_set_restitution(mix, 1.0, 1.0, &e), GM_OK);
+    assert_int_equal(gm_mixture_prepare(mix, &e), GM_OK);
+    double T[1] = {3.0}, R[1] = {0.2}; /* the start; the bath is the components */
+    double weight[1] = {1.0}, theta_v[1] = {1.0}, theta_w[1] = {1.0};
+    gm_tracer_bath_components comp = {1, weight, theta_v, theta_w};
+    gm_tracer_hcs_options o = {4096, 5, 200, 10, 0, 40, 0};
+    gm_tracer_hcs_result r;
+    assert_int_equal(gm_tracer_hcs_tagged(mix, 0, &comp, T, R, 0.0, NULL, 0, &o, &r, NULL, NULL, &e),
+                     GM_OK);
+    printf("tagged gas particle: T_tr %.5f +- %.5f, T_rot %.5f +- %.5f\n", r.T_tr, r.T_tr_err,
+           r.T_rot, r.T_rot_err);
+    assert_true(within(r.T_tr, r.T_tr_err, 1.0, 0.0, 4.0, 0.0));
+    assert_true(within(r.T_rot, r.T_rot_err, 1.0, 0.0, 4.0, 0.0));
+    /* the plain tracer solve still refuses a species of positive density */
+    assert_int_equal(gm_tracer_hcs(mix, 0, T, R, 0.0, NULL, 0, &o, &r, NULL, NULL, &e), GM_EINVAL);
+    gm_mixture_free(mix);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -193,6 +297,8 @@ int main(void)
         cmocka_unit_test(test_hot_spinning_tracer_in_elastic_bath),
         cmocka_unit_test(test_heavy_tracer_in_its_own_hcs),
         cmocka_unit_test(test_refuses_and_repeats),
+        cmocka_unit_test(test_components_are_species),
+        cmocka_unit_test(test_tagged_particle_of_the_gas),
     };
     int failed = cmocka_run_group_tests(tests, NULL, NULL);
     size_t total = sizeof tests / sizeof tests[0];
