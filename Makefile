@@ -257,6 +257,14 @@ $(BUILD)/bench/tracer_cost: bench/tracer_cost.c $(BUILD)/libgmcore.a
 	$(CC) $(CFLAGS) $< $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
 bench-tracer: $(BUILD)/bench/tracer_cost
 	$(BUILD)/bench/tracer_cost
+# make bench-kinetic: speed against error of the extended model's kinetic
+# iterate (bench/kinetic_cost.c, docs/theory.md 6.12; about two minutes).
+.PHONY: bench-kinetic
+$(BUILD)/bench/kinetic_cost: bench/kinetic_cost.c $(BUILD)/libgmcore.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $< $(BUILD)/libgmcore.a -o $@ $(LDLIBS)
+bench-kinetic: $(BUILD)/bench/kinetic_cost
+	$(BUILD)/bench/kinetic_cost
 # make cumulant-check: the temperature balances of the cumulant theory fed
 # the simulated cumulants of docs/validation.md (t = 1e4: Fig. 1, Fig. 2 at
 # beta = -0.5, Fig. 2 at beta = 0.9) instead of their own, beside the
@@ -290,6 +298,7 @@ superstat-check: $(BUILD)/tools/superstat_hcs
 # behind an interface it calls without a red test saying so.
 AUX_PROGS := $(BUILD)/bench/bench $(BUILD)/bench/dsmc_bench $(BUILD)/bench/metrics_bench \
              $(BUILD)/bench/model_cost $(BUILD)/bench/extended_cost $(BUILD)/bench/tracer_cost \
+             $(BUILD)/bench/kinetic_cost \
              $(BUILD)/tools/hcs_given_cumulants $(BUILD)/tools/superstat_hcs
 test: $(AUX_PROGS)
 # ---- end of benchmarks ----------------------------------------------------------
