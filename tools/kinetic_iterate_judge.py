@@ -85,10 +85,14 @@ def run(bin_dir, out_path, sets, n_always):
 def summary(rows):
     it = [abs(r["iterate"]) for r in rows]
     cl = [abs(r["closure"]) for r in rows]
+    # a tie (the worst part is the cooling, which the iterate keeps) is
+    # neither better nor worse
     better = sum(1 for a, b in zip(it, cl, strict=True) if a < b)
+    worse = sum(1 for a, b in zip(it, cl, strict=True) if a > b)
     return {"species": len(rows), "median_iterate": statistics.median(it),
             "median_closure": statistics.median(cl), "worst_iterate": max(it),
-            "worst_closure": max(cl), "better": better, "worse": len(rows) - better}
+            "worst_closure": max(cl), "better": better, "worse": worse,
+            "ties": len(rows) - better - worse}
 
 
 def check(out_path):
@@ -107,9 +111,10 @@ def check(out_path):
             continue
         s = summary(subset)
         print("%-42s %4d species: median |dev| %.2f %% (closure %.2f %%), worst %.1f %% "
-              "(closure %.1f %%), better in %d, worse in %d"
+              "(closure %.1f %%), better in %d, worse in %d, the same in %d"
               % (label, s["species"], 100 * s["median_iterate"], 100 * s["median_closure"],
-                 100 * s["worst_iterate"], 100 * s["worst_closure"], s["better"], s["worse"]))
+                 100 * s["worst_iterate"], 100 * s["worst_closure"], s["better"], s["worse"],
+                 s["ties"]))
     s = summary(auto)
     conditions = [
         ("1. the median |deviation| falls", s["median_iterate"] < s["median_closure"]),

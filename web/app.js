@@ -289,6 +289,9 @@
       fmt(res.tau0) + ', packing fraction φ = ' + fmt(m.packing_fraction) + ', method ' +
       (m.method || '?') + (m.hcs ? ', HCS in ' + m.hcs.iterations + ' iterations' : '') +
       (m.hcs && m.hcs.closure ? ', HCS state: ' + (CLOSURES[m.hcs.closure] || m.hcs.closure) : '') +
+      /* meta.hcs.temperatures: one kinetic iterate on that state (6.12) */
+      (m.hcs && m.hcs.temperatures === 'kinetic_iterate'
+        ? '; temperatures from one kinetic iterate on it (Monte-Carlo)' : '') +
       /* meta.hcs.tracers: tracers from their own kinetic equation (6.11) */
       (m.hcs && m.hcs.tracers ? '; tracers from their own kinetic equation (Monte-Carlo)' : '');
     const w = $('warnings');
