@@ -603,9 +603,33 @@ static void kinetic_iterate_report(gm_scene *s)
     gm_scene_warn(s,
                   "the temperatures are one kinetic iterate on the mixture-of-Maxwellians "
                   "state (a tagged-particle Monte-Carlo of each species among partners drawn "
-                  "from it, docs/theory.md 6.12), since its spin moments are past the pole; "
-                  "their statistical errors: %s",
+                  "from it, docs/theory.md 6.12, as the request asks); their statistical "
+                  "errors: %s",
                   list);
+}
+
+/* A requested kinetic iterate not applied: why. */
+static void kinetic_iterate_declined(gm_scene *s)
+{
+    char label[GM_SCENE_LABEL_SIZE];
+    const char *mode = s->kinetic_iterate == GM_KINETIC_ALWAYS ? "always" : "finite_tails";
+    int tail = gm_scene_heavy_spin_tail(s);
+    if (!gm_hcs_is_mixture(s->hcs_state))
+        gm_scene_warn(s,
+                      "\"kinetic_iterate\": \"%s\" is not applied here: the HCS is not a "
+                      "mixture of Maxwellians (meta.hcs.closure %s), whose components the "
+                      "iterate draws its partners from",
+                      mode,
+                      s->hcs_state == GM_HCS_CUMULANTS     ? "cumulants"
+                      : s->hcs_state == GM_HCS_EQUILIBRIUM ? "maxwellian: equilibrium"
+                                                           : "maxwellian");
+    else if (tail >= 0)
+        gm_scene_warn(s,
+                      "\"kinetic_iterate\": \"finite_tails\" is not applied here: the spin "
+                      "tail of %s is past the closure's pole (its fourth moment diverges), "
+                      "where the iterate did worse than the closure on the calibration "
+                      "simulations (docs/theory.md 6.12; \"always\" applies it anyway)",
+                      gm_scene_species_label(s, (size_t)tail, label));
 }
 
 static int solve_hcs(gm_scene *s, gm_error *err)
@@ -655,14 +679,8 @@ static int solve_hcs(gm_scene *s, gm_error *err)
         if (status == GM_OK && gm_scene_needs_kinetic_iterate(s))
             status = gm_scene_kinetic_iterate(
                 s, xi, res.relaxation_rate > 0 ? 1.0 / res.relaxation_rate : NAN, err);
-        else if (status == GM_OK && s->kinetic_iterate == GM_KINETIC_ALWAYS)
-            gm_scene_warn(s,
-                          "\"kinetic_iterate\": \"always\" is not applied here: the HCS is "
-                          "not a mixture of Maxwellians (meta.hcs.closure %s), whose components "
-                          "the iterate draws its partners from",
-                          s->hcs_state == GM_HCS_CUMULANTS     ? "cumulants"
-                          : s->hcs_state == GM_HCS_EQUILIBRIUM ? "maxwellian: equilibrium"
-                                                               : "maxwellian");
+        else if (status == GM_OK && s->kinetic_iterate != GM_KINETIC_NEVER)
+            kinetic_iterate_declined(s);
         if (status == GM_OK) /* the served HCS's move from the paper's */
             hcs_shift(s, T_tr_p, T_rot_p, xi_paper, xi);
         free(paper);

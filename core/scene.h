@@ -40,13 +40,14 @@ enum {
 typedef enum { GM_MODEL_PAPER = 0, GM_MODEL_EXTENDED = 1 } gm_model;
 
 /* When the extended model's HCS temperatures come from one kinetic iterate
- * on its mixture-of-Maxwellians state (scene_kinetic.h): where the closure
- * flags its spin moments (auto), wherever the state is such a mixture
- * (always), or never. */
+ * on its mixture-of-Maxwellians state (scene_kinetic.h, docs/theory.md
+ * 6.12): never (the closure's), on mixture states whose spin tails all have
+ * finite fourth moments (where the calibration simulations found it
+ * better than the closure), or on every mixture state. */
 typedef enum {
-    GM_KINETIC_AUTO = 0,
-    GM_KINETIC_ALWAYS = 1,
-    GM_KINETIC_NEVER = 2
+    GM_KINETIC_NEVER = 0,
+    GM_KINETIC_FINITE_TAILS = 1,
+    GM_KINETIC_ALWAYS = 2
 } gm_kinetic_iterate_mode;
 
 /* Which state the HCS temperatures come from (docs/theory.md 6.6-6.9); the
@@ -86,7 +87,7 @@ typedef struct gm_scene {
     gm_integrator integrator;                /* for the numerical path */
     gm_model model;                          /* GM_MODEL_PAPER unless asked; the solve sets it to
                                                 the model actually used (paper from a given start) */
-    gm_kinetic_iterate_mode kinetic_iterate; /* GM_KINETIC_AUTO unless asked */
+    gm_kinetic_iterate_mode kinetic_iterate; /* GM_KINETIC_NEVER unless asked */
     double deadline;                         /* gm_clock_seconds() value past which the
                                                 solve gives up with GM_EBUDGET; 0: none */
     /* Optional starting guess of the HCS solver (length n_species each,

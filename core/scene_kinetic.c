@@ -10,18 +10,23 @@
 #include "tracer_hcs.h"
 #include "transport.h"
 
+int gm_scene_heavy_spin_tail(const gm_scene *s)
+{
+    if (s->spin_tail == NULL)
+        return -1;
+    int worst = -1;
+    for (size_t k = 0; k < s->mix->n; k++)
+        if (s->mix->density[k] > 0.0 && s->spin_tail[k] <= GM_SPIN_TAIL_MIN &&
+            (worst < 0 || s->spin_tail[k] < s->spin_tail[worst]))
+            worst = (int)k;
+    return worst;
+}
+
 int gm_scene_needs_kinetic_iterate(const gm_scene *s)
 {
     if (s->kinetic_iterate == GM_KINETIC_NEVER || !gm_hcs_is_mixture(s->hcs_state))
         return 0;
-    if (s->kinetic_iterate == GM_KINETIC_ALWAYS)
-        return 1;
-    if (s->spin_tail == NULL)
-        return 0;
-    for (size_t k = 0; k < s->mix->n; k++)
-        if (s->mix->density[k] > 0.0 && s->spin_tail[k] <= GM_SPIN_TAIL_MIN)
-            return 1;
-    return 0;
+    return s->kinetic_iterate == GM_KINETIC_ALWAYS || gm_scene_heavy_spin_tail(s) < 0;
 }
 
 int gm_scene_kinetic_iterate(gm_scene *s, double xi, double relax, gm_error *err)

@@ -1,11 +1,8 @@
-/* The extended model's temperatures where its closure says it cannot hold
- * the spin distribution (docs/theory.md 6.12): one kinetic iterate.
+/* One kinetic iterate of the extended model's HCS temperatures
+ * (docs/theory.md 6.12), on request.
  *
- * The mixture of Maxwellians (superstat.h) solves the HCS balances of the
- * energies and their squares.  Where a species' spin has a power-law tail
- * whose fourth moment diverges (spin_tail.h: exponent <= GM_SPIN_TAIL_MIN),
- * the squares it balances do not exist, and the temperatures it returns for
- * that mixture are the least certain part of it.  Every species' own
+ * The mixture of Maxwellians (superstat.h) closes the HCS balances of the
+ * energies and their squares with an assumed shape.  Every species' own
  * distribution, though, obeys a linear kinetic equation once its partners
  * are given: a tagged particle of species k in the mixture (tracer_hcs.h,
  * gm_tracer_hcs_tagged).  With the partners drawn from the closure's state
@@ -20,9 +17,11 @@
  * temperatures with its shape kept (the drag of the memory is that
  * state's).
  *
- * By default the iterate is paid only where the closure flags itself: a
- * mixture state with a spin tail past the pole; a request may ask for it
- * wherever the state is a mixture, or never (gm_kinetic_iterate_mode). */
+ * It is paid only on request (gm_kinetic_iterate_mode): about a second per
+ * species.  On the calibration simulations it was worse than the closure
+ * where a spin tail is past the closure's pole (spin_tail.h: the
+ * Monte-Carlo's T_rot then has no finite variance); docs/theory.md 6.12
+ * has that result and the test where the fourth moments are finite. */
 #ifndef GM_SCENE_KINETIC_H
 #define GM_SCENE_KINETIC_H
 
@@ -42,9 +41,14 @@
  * error is the batches' times this. */
 #define GM_KINETIC_ERROR_INFLATION 2.0
 
+/* The species of positive density with the heaviest spin tail past the
+ * closure's pole (s->spin_tail <= GM_SPIN_TAIL_MIN: its fourth moment
+ * diverges), or -1 when there is none. */
+int gm_scene_heavy_spin_tail(const gm_scene *s);
+
 /* 1 when the scene's HCS is a mixture of Maxwellians and s->kinetic_iterate
- * asks for the iterate there: always, or (auto) where some species' spin
- * tail is past the closure's pole (s->spin_tail <= GM_SPIN_TAIL_MIN). */
+ * asks for the iterate there: always, or (finite_tails) where no species'
+ * spin tail is past the pole. */
 int gm_scene_needs_kinetic_iterate(const gm_scene *s);
 
 /* Replaces s->T_tr, s->T_rot of every species of positive density by the

@@ -1,20 +1,28 @@
 #!/usr/bin/env python3
 """The kinetic iterate (docs/theory.md 6.12) against the calibration
-simulations it never saw.
+simulations.
 
-    python3 tools/kinetic_iterate_judge.py BIN_DIR OUT.json SET.jsonl...
-        [--always N]    also judge "always" on N other mixture states
-    python3 tools/kinetic_iterate_judge.py --check OUT.json
+    python3 tools/kinetic_iterate_judge.py BIN_DIR OUT.json --mode MODE
+        [--sample N --seed S] [--exclude SEEN.json] SET.jsonl...
+    python3 tools/kinetic_iterate_judge.py --check OUT.json LABEL
 
-For every simulated mixture of the sets, runs the extended model's
-`temperatures` with "kinetic_iterate" "auto"; where the answer says it
-applied the iterate (meta.hcs.temperatures), runs the same request with
-"never" (the closure) and measures both against the simulation with the
-calibration map's own temperature deviation (tools/calibration_build.py:
-the worst of T_tr/T_tr,0, T_rot/T_tr and the cooling at the run's end,
-simulation / model - 1).  Writes every species' pair of deviations and the
-summary; --check judges the conditions of docs/theory.md 6.12 on it and
-exits 1 when one fails.
+MODE "finite_tails": the simulated mixtures whose extended HCS is a mixture
+of Maxwellians with every spin tail's fourth moment finite (the closure
+alone, "kinetic_iterate": "never", says so); MODE "flagged": those with a
+spin tail past the pole (run with "always", which applies the iterate
+there).  With --sample, N of them drawn with seed S, leaving out the
+(set, id) pairs of SEEN.json.  For each, the extended model's
+`temperatures` with the iterate and with "never" (the closure), both
+measured against the simulation with the calibration map's own temperature
+deviation (tools/calibration_build.py: the worst of T_tr/T_tr,0, T_rot/T_tr
+and the cooling at the run's end, simulation / model - 1).  Writes every
+species' pair of deviations, labelled MODE; --check judges the three
+conditions of docs/theory.md 6.12 on the rows labelled LABEL (the others
+are summarised) and exits 1 when one fails.
+
+data/kinetic/flagged_states.json holds the first run (labels "flagged" and
+"finite_tails_seen": the 40 mixture states that suggested the second test);
+data/kinetic/finite_tails.json the second.
 """
 import json
 import os
@@ -39,46 +47,40 @@ def species_deviations(rec, answer):
     return out
 
 
-def judge_record(bin_dir, rec, mode):
-    req = dict(rec["request"])
-    req["model"] = "extended"
-    req["kinetic_iterate"] = mode
-    a = granmix(bin_dir, "temperatures", req)
-    req["kinetic_iterate"] = "never"
-    b = granmix(bin_dir, "temperatures", req)
-    return a, b
+def flagged(answer):
+    return any(s.get("spin_tail_exponent") is not None and s["spin_tail_exponent"] <= 4
+               for s in answer["species"])
 
 
-def run(bin_dir, out_path, sets, n_always):
-    rows, others = [], []
+def run(bin_dir, out_path, mode, sets, sample, seed, seen):
+    candidates = []
     for path in sets:
         name = os.path.basename(path)
         for line in open(path):
             rec = json.loads(line)
-            req = dict(rec["request"])
-            req["model"] = "extended"
-            auto = granmix(bin_dir, "temperatures", req)
-            hcs = auto["meta"]["hcs"]
-            if hcs.get("temperatures") != "kinetic_iterate":
-                if hcs.get("closure") in MIXTURE_STATES:
-                    others.append((name, rec))
+            if (name, rec["id"]) in seen:
                 continue
-            req["kinetic_iterate"] = "never"
+            req = dict(rec["request"], model="extended", kinetic_iterate="never")
             closure = granmix(bin_dir, "temperatures", req)
-            for k, (it, cl) in enumerate(zip(species_deviations(rec, auto),
-                                             species_deviations(rec, closure), strict=True)):
-                rows.append({"set": name, "id": rec["id"], "species": k, "mode": "auto",
-                             "iterate": it[0], "iterate_err": it[1], "closure": cl[0],
-                             "closure_err": cl[1], "n_species": len(rec["species"])})
-    # "always" on other mixture states: a seeded choice, reported, not judged
-    random.Random(1).shuffle(others)
-    for name, rec in others[:n_always]:
-        a, b = judge_record(bin_dir, rec, "always")
-        for k, (it, cl) in enumerate(zip(species_deviations(rec, a), species_deviations(rec, b),
-                                         strict=True)):
-            rows.append({"set": name, "id": rec["id"], "species": k, "mode": "always",
-                         "iterate": it[0], "iterate_err": it[1], "closure": cl[0],
-                         "closure_err": cl[1], "n_species": len(rec["species"])})
+            if closure["meta"]["hcs"].get("closure") not in MIXTURE_STATES:
+                continue
+            if flagged(closure) == (mode == "flagged"):
+                candidates.append((name, rec, closure))
+    if sample is not None:
+        random.Random(seed).shuffle(candidates)
+        candidates = candidates[:sample]
+    rows = []
+    for name, rec, closure in candidates:
+        req = dict(rec["request"], model="extended",
+                   kinetic_iterate="always" if mode == "flagged" else mode)
+        it = granmix(bin_dir, "temperatures", req)
+        if it["meta"]["hcs"].get("temperatures") != "kinetic_iterate":
+            raise SystemExit("%s %d: the iterate was not applied" % (name, rec["id"]))
+        for k, (a, b) in enumerate(zip(species_deviations(rec, it),
+                                       species_deviations(rec, closure), strict=True)):
+            rows.append({"set": name, "id": rec["id"], "species": k, "mode": mode,
+                         "iterate": a[0], "iterate_err": a[1], "closure": b[0],
+                         "closure_err": b[1], "n_species": len(rec["species"])})
     json.dump({"rows": rows}, open(out_path, "w"), indent=0)
 
 
@@ -95,53 +97,60 @@ def summary(rows):
             "ties": len(rows) - better - worse}
 
 
-def check(out_path):
+def check(out_path, label):
     rows = json.load(open(out_path))["rows"]
-    auto = [r for r in rows if r["mode"] == "auto"]
-    if not auto:
-        print("FAIL no species where auto applies the iterate")
+    judged = [r for r in rows if r["mode"] == label]
+    if not judged:
+        print("FAIL no rows labelled %s" % label)
         return 1
-    failed = 0
-    for label, subset in (("auto, all", auto),
-                          ("auto, mixtures", [r for r in auto if r["n_species"] > 1]),
-                          ("auto, one species", [r for r in auto if r["n_species"] == 1]),
-                          ("always (other mixture states, reported)",
-                           [r for r in rows if r["mode"] == "always"])):
-        if not subset:
-            continue
-        s = summary(subset)
-        print("%-42s %4d species: median |dev| %.2f %% (closure %.2f %%), worst %.1f %% "
-              "(closure %.1f %%), better in %d, worse in %d, the same in %d"
-              % (label, s["species"], 100 * s["median_iterate"], 100 * s["median_closure"],
-                 100 * s["worst_iterate"], 100 * s["worst_closure"], s["better"], s["worse"],
-                 s["ties"]))
-    s = summary(auto)
+    for mode in sorted({r["mode"] for r in rows}):
+        for what, subset in (("all", [r for r in rows if r["mode"] == mode]),
+                             ("mixtures", [r for r in rows if r["mode"] == mode and
+                                           r["n_species"] > 1]),
+                             ("one species", [r for r in rows if r["mode"] == mode and
+                                              r["n_species"] == 1])):
+            if not subset:
+                continue
+            s = summary(subset)
+            print("%-30s %4d species: median |dev| %.2f %% (closure %.2f %%), worst %.1f %% "
+                  "(closure %.1f %%), better in %d, worse in %d, the same in %d"
+                  % (mode + ", " + what, s["species"], 100 * s["median_iterate"],
+                     100 * s["median_closure"], 100 * s["worst_iterate"],
+                     100 * s["worst_closure"], s["better"], s["worse"], s["ties"]))
+    s = summary(judged)
     conditions = [
         ("1. the median |deviation| falls", s["median_iterate"] < s["median_closure"]),
         ("2. the worst is at most 1 pt above the closure's",
          s["worst_iterate"] <= s["worst_closure"] + 0.01),
         ("3. better in more species than worse", s["better"] > s["worse"]),
     ]
+    failed = 0
     for text, ok in conditions:
-        print("%s %s" % ("ok  " if ok else "FAIL", text))
+        print("%s %s (%s)" % ("ok  " if ok else "FAIL", text, label))
         failed += 0 if ok else 1
     print("%d passed, %d failed" % (len(conditions) - failed, failed))
     return 1 if failed else 0
 
 
 def main(argv):
-    if len(argv) == 3 and argv[1] == "--check":
-        return check(argv[2])
-    n_always = 0
-    if "--always" in argv:
-        i = argv.index("--always")
-        n_always = int(argv[i + 1])
-        argv = argv[:i] + argv[i + 2:]
-    if len(argv) < 4:
+    if len(argv) == 4 and argv[1] == "--check":
+        return check(argv[2], argv[3])
+    opts, sets = {}, []
+    rest = iter(argv[3:])
+    for a in rest:
+        if a in ("--mode", "--sample", "--seed", "--exclude"):
+            opts[a] = next(rest)
+        else:
+            sets.append(a)
+    if len(argv) < 4 or "--mode" not in opts or opts["--mode"] not in ("finite_tails", "flagged"):
         print(__doc__)
         return 2
-    run(argv[1], argv[2], argv[3:], n_always)
-    return check(argv[2])
+    seen = set()
+    if "--exclude" in opts:
+        seen = {(r["set"], r["id"]) for r in json.load(open(opts["--exclude"]))["rows"]}
+    run(argv[1], argv[2], opts["--mode"], sets,
+        int(opts["--sample"]) if "--sample" in opts else None, int(opts.get("--seed", 1)), seen)
+    return check(argv[2], opts["--mode"])
 
 
 if __name__ == "__main__":
