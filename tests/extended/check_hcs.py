@@ -354,27 +354,10 @@ for name, req in CASES.items():
     check("%s: meta.hcs.closure (%s) says what the groups say" % (name, family),
           (family in ("lognormal_mixture", "coupled_mixture")) == served and
           family in ("lognormal_mixture", "coupled_mixture", "cumulants", "maxwellian"))
-    iterated = ans["meta"]["hcs"].get("temperatures") == "kinetic_iterate"
-    if served and iterated:
-        # the temperatures are a kinetic iterate on the closure's state
-        # (docs/theory.md 6.12): the closure itself is the "never" answer
-        rc, out = run("temperatures", dict(req, model="extended", kinetic_iterate="never"))
-        closure = json.loads(out)
-        w = closure_residuals(req, closure)
-        check("%s: the closure under the kinetic iterate (\"never\") solves the mixture of "
-              "Maxwellians' balances (worst %.1e)" % (name, w), w < 1e-8, "%.3g" % w)
-        same = closure["cooling_rate"] == ans["cooling_rate"] and all(
-            a["cumulants"] == b["cumulants"] for a, b in
-            zip(closure["species"], ans["species"], strict=True))
-        moved = max(abs(a["T_rot"] / a["T_tr"] / (b["T_rot"] / b["T_tr"]) - 1) for a, b in
-                    zip(closure["species"], ans["species"], strict=True) if a["T_rot"] is not None)
-        check("%s: the iterate keeps the closure's cooling rate and cumulants, moves its "
-              "temperatures (T_rot/T_tr by up to %.1f %%), and says so" % (name, 100 * moved),
-              same and moved > 1e-3 and any("kinetic iterate" in x for x in ans["meta"]["warnings"]))
-    elif served:
-        check("%s: no kinetic iterate where the closure does not flag its spin moments"
-              % name, all(s.get("spin_tail_exponent") is None or s["spin_tail_exponent"] > 4
-                          for s in ans["species"]))
+    if served:
+        check("%s: no kinetic iterate unless asked" % name,
+              "temperatures" not in ans["meta"]["hcs"] and
+              not any("kinetic iterate" in x for x in ans["meta"]["warnings"]))
         w = closure_residuals(req, ans)
         check("%s: the answer solves the mixture of Maxwellians' balances of <E>, <E_w>, <E^2>, "
               "<E_w^2>, <E E_w> (worst %.1e)" % (name, w), w < 1e-8, "%.3g" % w)
@@ -414,6 +397,59 @@ check("the cases reach both families of the mixture of Maxwellians (%s)" % sorte
       {"lognormal_mixture", "coupled_mixture"} <= families)
 check("the cases reach both states (the mixture of Maxwellians, the cumulant theory)",
       paths == {True, False}, str(paths))
+
+# the kinetic iterate on request (docs/theory.md 6.12): it keeps the
+# closure's cooling rate and cumulants and moves its temperatures, says so
+# with its errors, and is declined with a reason where its mode excludes the
+# state; any other value than "never" needs the extended model in the HCS
+ITERATE = {
+    "Fig. 1, finite_tails (every spin tail's fourth moment finite)":
+        (CASES["Fig. 1 (the cumulant theory's branch folds)"], "finite_tails", True),
+    "Fig. 2 at beta -0.5, finite_tails (the light species' tail past the pole)":
+        (CASES["Fig. 2 at beta -0.5 (the coupled family: no log-normal root)"], "finite_tails",
+         False),
+    "Fig. 2 at beta -0.5, always":
+        (CASES["Fig. 2 at beta -0.5 (the coupled family: no log-normal root)"], "always", True),
+    "smooth binary, always (no mixture state)":
+        ({"species": [sp("a", 1, 1, 0.01), sp("b", 4, 1.5, 0.005)],
+          "restitution": {"normal": 0.8, "tangential": -1}}, "always", False),
+}
+for name, (req, mode, applied) in ITERATE.items():
+    _, a = run("temperatures", dict(req, model="extended"))
+    rc, b = run("temperatures", dict(req, model="extended", kinetic_iterate=mode))
+    closure, it = json.loads(a), json.loads(b)
+    says = it["meta"]["hcs"].get("temperatures") == "kinetic_iterate"
+    if not applied:
+        declined = any(("\"kinetic_iterate\": \"%s\" is not applied here" % mode) in x
+                       for x in it["meta"]["warnings"])
+        check("%s: not applied, the closure's answer, and a warning says why" % name,
+              rc == 0 and not says and declined and it["species"] == closure["species"])
+        continue
+    same = it["cooling_rate"] == closure["cooling_rate"] and all(
+        x.get("cumulants") == y.get("cumulants")
+        for x, y in zip(closure["species"], it["species"], strict=True))
+    moved = max(abs(x["T_rot"] / x["T_tr"] / (y["T_rot"] / y["T_tr"]) - 1) for x, y in
+                zip(closure["species"], it["species"], strict=True) if x["T_rot"] is not None)
+    warned = [x for x in it["meta"]["warnings"] if "one kinetic iterate" in x]
+    errors_named = bool(warned) and all(("\"%s\" T_tr" % x["name"]) in warned[0]
+                                        for x in it["species"])
+    check("%s: keeps the closure's cooling rate and cumulants, moves the temperatures "
+          "(T_rot/T_tr by up to %.1f %%), meta.hcs and a warning with every species' errors say so"
+          % (name, 100 * moved),
+          rc == 0 and says and same and moved > 1e-3 and errors_named and
+          it["species"][0]["T_tr"] == closure["species"][0]["T_tr"] and
+          it["meta"]["error_estimate"] > 1e-3)
+    rc2, b2 = run("temperatures", dict(req, model="extended", kinetic_iterate=mode))
+    check("%s: the same request gives the same bytes (a seeded solve)" % name, b2 == b)
+for body, what in (
+        (dict(CASES["one species eps 0.9 beta 0.5"], kinetic_iterate="always"), "the paper's model"),
+        (dict(CASES["one species eps 0.9 beta 0.5"], model="extended", kinetic_iterate="sometimes"),
+         "an unknown value")):
+    rc, out = run("temperatures", body)
+    err = json.loads(out)
+    pointers = [e.get("pointer") for e in err.get("errors", [])]
+    check("kinetic_iterate with %s is refused at /kinetic_iterate" % what,
+          rc != 0 and "/kinetic_iterate" in pointers, out[:200])
 
 # out of both theories' range: the paper's temperatures, a warning, no cumulants
 OUT = {
