@@ -92,8 +92,8 @@ int main(void)
     }
     enum { C = GM_SUPERSTAT_COMPONENTS };
     double w[3 * C], tv[3 * C], tw[3 * C];
-    int family = s->hcs_state == GM_HCS_COUPLED_MIXTURE ? GM_SUPERSTAT_COUPLED
-                                                        : GM_SUPERSTAT_LOGNORMAL;
+    int family =
+        s->hcs_state == GM_HCS_COUPLED_MIXTURE ? GM_SUPERSTAT_COUPLED : GM_SUPERSTAT_LOGNORMAL;
     for (size_t i = 0; i < 3; i++)
         gm_superstat_components(s->mix, i, family, s->superstat_param, w + i * C, tv + i * C,
                                 tw + i * C);
@@ -103,8 +103,8 @@ int main(void)
     double warm = 32.0 * s->relaxation_time, rewarm = u_D / 8.0;
     double observe = u_D * (1.0 + (GM_TRACER_HCS_ORIGINS - 1.0) / GM_TRACER_HCS_LAG_SLOTS);
     double rate = gm_tracer_hcs_event_rate(s->mix, 0, s->T_tr);
-    double served = (GM_KINETIC_EVENTS - GM_TRACER_HCS_BATCHES * rate * warm) /
-                    (rate * (rewarm + observe));
+    double served =
+        (GM_KINETIC_EVENTS - GM_TRACER_HCS_BATCHES * rate * warm) / (rate * (rewarm + observe));
     printf("served samples for the light species: about %.0f\n", served);
     const double sim = 1.99;
     printf("samples\tseconds\tevents\tT_rot/T_tr\t+-(batches)\tspread(3 seeds)\tdev(mean)\n");
@@ -114,8 +114,8 @@ int main(void)
             gm_tracer_hcs_options o = {samples, 100 + (uint64_t)seed, warm, rewarm, 0, u_D, 0};
             gm_tracer_hcs_result r;
             double t0 = now();
-            if (gm_tracer_hcs_tagged(s->mix, 0, &comp, s->T_tr, s->T_rot, s->cooling_rate, NULL,
-                                     0, &o, &r, NULL, NULL, &e) != GM_OK) {
+            if (gm_tracer_hcs_tagged(s->mix, 0, &comp, s->T_tr, s->T_rot, s->cooling_rate, NULL, 0,
+                                     &o, &r, NULL, NULL, &e) != GM_OK) {
                 fprintf(stderr, "%s\n", e.message);
                 return 1;
             }

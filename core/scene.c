@@ -15,7 +15,6 @@
 #include "limits.h"
 #include "msd.h"
 #include "extended.h"
-#include "scene_kinetic.h"
 #include "sonine2.h"
 #include "sonine2_spin.h"
 #include "spin_tail.h"

@@ -41,23 +41,8 @@
  * error is the batches' times this. */
 #define GM_KINETIC_ERROR_INFLATION 2.0
 
-/* The species of positive density with the heaviest spin tail past the
- * closure's pole (s->spin_tail <= GM_SPIN_TAIL_MIN: its fourth moment
- * diverges), or -1 when there is none. */
-int gm_scene_heavy_spin_tail(const gm_scene *s);
-
-/* 1 when the scene's HCS is a mixture of Maxwellians and s->kinetic_iterate
- * asks for the iterate there: always, or (finite_tails) where no species'
- * spin tail is past the pole. */
-int gm_scene_needs_kinetic_iterate(const gm_scene *s);
-
-/* Replaces s->T_tr, s->T_rot of every species of positive density by the
- * iterate's, rescaled so that the first species keeps its T_tr, moves
- * s->superstat_param to them (the log-means; the spreads stay), and fills
- * s->kinetic_error (the relative errors of T_tr and T_rot at [2k], [2k+1]).
- * xi is the closure's cooling rate, relax its relaxation time (sets the
- * warm-up).  Returns GM_OK, GM_ENOMEM, GM_EBUDGET (the deadline), with err
- * filled; the temperatures are untouched on failure. */
-int gm_scene_kinetic_iterate(gm_scene *s, double xi, double relax, gm_error *err);
+/* The solve itself is declared in scene.h's internal section (scene.c
+ * calls it): gm_scene_heavy_spin_tail, gm_scene_needs_kinetic_iterate,
+ * gm_scene_kinetic_iterate. */
 
 #endif

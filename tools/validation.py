@@ -204,6 +204,10 @@ class Report:
     def __init__(self):
         self.rows = []      # (case, quantity, theory, sim, err, model)
         self.expected = {}  # (case, model) -> meta.model.expected_deviation
+        # case -> {"start": (closure dev, iterate dev), "own": (...)}: the
+        # largest temperature-ratio deviations of the extended model without
+        # and with its kinetic iterate (docs/theory.md 6.12)
+        self.iterate = {}
 
     def add(self, case, what, theory, sim, err, model="paper"):
         self.rows.append((case, what, theory, sim, err, model))
@@ -252,6 +256,12 @@ def run_case(case, report, lines, perf):
     req_ext = dict(req)
     req_ext["model"] = "extended"
     ext, _, _ = granmix("msd", req_ext)
+    # the kinetic iterate on request, where the extended HCS is a mixture
+    # of Maxwellians (it is not the default: docs/theory.md 6.12)
+    ext_it = None
+    if (ext["meta"]["hcs"] or {}).get("closure") in ("lognormal_mixture", "coupled_mixture"):
+        ext_it, _, _ = granmix("msd", dict(req_ext, kinetic_iterate="always"))
+        report.iterate[case["key"]] = {"start": iterate_devs(req, sim_last(d), ext, ext_it)}
     report.expected[(case["key"], "paper")] = d["meta"]["model"]["expected_deviation"]
     report.expected[(case["key"], "extended")] = ext["meta"]["model"]["expected_deviation"]
     sim = d["simulation"]
@@ -351,7 +361,7 @@ def run_case(case, report, lines, perf):
             row("D[%s] (Green-Kubo)" % names[k], d["species"][k]["D"], Dk, ek, "D",
                 ext["species"][k]["D"])
     if case["request"].get("start", "hcs") == "hcs":
-        warm_rows(case, req, d, ext, times, picks, report, lines, perf)
+        warm_rows(case, req, d, ext, times, picks, report, lines, perf, ext_it)
     if case["key"] == "elastic":
         E = [sum(sim["species"][k]["particles"] * (s["T_tr_series"][j] + s["T_rot_series"][j])
                  for k, s in enumerate(sim_sp)) for j in range(len(times))]
@@ -368,7 +378,33 @@ def run_case(case, report, lines, perf):
 WARMUP = 300
 
 
-def warm_rows(case, req, d, ext, times, picks, report, lines, perf):
+def sim_last(d):
+    """Per species (T_tr, T_rot or None) of a simulation at its last time."""
+    out = []
+    for s in d["simulation"]["species"]:
+        rot = s["T_rot_series"][-1] if s["T_rot_series"] is not None else None
+        out.append((s["T_tr_series"][-1], rot))
+    return out
+
+
+def iterate_devs(req, sim_T, ext, ext_it):
+    """The largest |simulation / model - 1| of the temperature ratios
+    (T_tr against the first host's, T_rot/T_tr) for the extended answer and
+    for the same with its kinetic iterate."""
+    ref = next(i for i, s in enumerate(req["species"]) if s["density"] > 0)
+    worst = [0.0, 0.0]
+    for k, (T, R) in enumerate(sim_T):
+        for m, th in enumerate((ext, ext_it)):
+            sp = th["species"]
+            if k != ref:
+                worst[m] = max(worst[m],
+                               abs(T / sim_T[ref][0] / (sp[k]["T_tr"] / sp[ref]["T_tr"]) - 1))
+            if R is not None and sp[k]["T_rot"] is not None:
+                worst[m] = max(worst[m], abs(R / T / (sp[k]["T_rot"] / sp[k]["T_tr"]) - 1))
+    return tuple(worst)
+
+
+def warm_rows(case, req, d, ext, times, picks, report, lines, perf, ext_it=None):
     """The same mixture observed from the simulation's own cooling state:
     simulate with a warm-up, then the MSD, D and ratio deviations of both
     models (model keys "paper-w", "extended-w")."""
@@ -383,6 +419,8 @@ def warm_rows(case, req, d, ext, times, picks, report, lines, perf):
     perf.append((case["key"] + " (warm-up)", sim["collisions"], seconds, cpu,
                  min(replicas, os.cpu_count() or 1), sim["particles"]))
     sp_w = sim["species"]
+    if ext_it is not None:
+        report.iterate[case["key"]]["own"] = iterate_devs(req, sim_last(dw), ext, ext_it)
     names = [s["name"] for s in dw["species"]]
     n = len(names)
     last = len(times) - 1
@@ -552,6 +590,28 @@ def main():
                 case["key"], model, exp_cell(e, "temperatures"), meas_cell(cs, ("ratio", "cooling")),
                 exp_cell(e, "D"), meas_cell(cs, ("D",)), exp_cell(e, "msd"),
                 meas_cell(cs, ("msd",))))
+    head.append("")
+    head.append("### The kinetic iterate, on request\n")
+    head.append("The extended model's temperatures with `\"kinetic_iterate\": \"always\"` "
+                "(docs/theory.md 6.12: one kinetic iterate on its mixture-of-Maxwellians "
+                "state; not the default, because on the calibration simulations it was worse "
+                "than the closure where a spin tail is past the closure's pole) beside the "
+                "closure's, on every case whose extended HCS is such a mixture: the largest "
+                "|simulation / model - 1| of the temperature ratios (T_tr against the first "
+                "species', T_rot/T_tr), at the end of the run from the theory's start and "
+                "from the simulation's own HCS (warm-up).\n")
+    head.append("| case | from the start: closure | from the start: iterate | own HCS: closure | "
+                "own HCS: iterate |")
+    head.append("|---|---|---|---|---|")
+    for case in CASES:
+        it = report.iterate.get(case["key"])
+        if it is None:
+            continue
+        cells = []
+        for part in ("start", "own"):
+            v = it.get(part)
+            cells += ["%.1f %%" % (100 * v[0]), "%.1f %%" % (100 * v[1])] if v else ["n/a"] * 2
+        head.append("| %s | %s |" % (case["key"], " | ".join(cells)))
     head.append("")
     head.append(DISCUSSION)
 

@@ -249,13 +249,11 @@ static void test_components_are_species(void **state)
     double bad_w[4] = {0.5, -0.5, 1, 0};
     gm_tracer_bath_components bad = {2, bad_w, theta_v, theta_w};
     assert_int_equal(
-        gm_tracer_hcs_tagged(one, 1, &bad, T1, R1, xi, NULL, 0, &o, &c, NULL, NULL, &e),
-        GM_EINVAL);
+        gm_tracer_hcs_tagged(one, 1, &bad, T1, R1, xi, NULL, 0, &o, &c, NULL, NULL, &e), GM_EINVAL);
     bad = comp;
     bad.n = GM_TRACER_HCS_MAX_COMPONENTS + 1;
     assert_int_equal(
-        gm_tracer_hcs_tagged(one, 1, &bad, T1, R1, xi, NULL, 0, &o, &c, NULL, NULL, &e),
-        GM_EINVAL);
+        gm_tracer_hcs_tagged(one, 1, &bad, T1, R1, xi, NULL, 0, &o, &c, NULL, NULL, &e), GM_EINVAL);
     assert_int_equal(
         gm_tracer_hcs_tagged(one, 2, &comp, T1, R1, xi, NULL, 0, &o, &c, NULL, NULL, &e),
         GM_EINVAL);
@@ -279,8 +277,8 @@ static void test_tagged_particle_of_the_gas(void **state)
     gm_tracer_bath_components comp = {1, weight, theta_v, theta_w};
     gm_tracer_hcs_options o = {4096, 5, 200, 10, 0, 40, 0};
     gm_tracer_hcs_result r;
-    assert_int_equal(gm_tracer_hcs_tagged(mix, 0, &comp, T, R, 0.0, NULL, 0, &o, &r, NULL, NULL, &e),
-                     GM_OK);
+    assert_int_equal(
+        gm_tracer_hcs_tagged(mix, 0, &comp, T, R, 0.0, NULL, 0, &o, &r, NULL, NULL, &e), GM_OK);
     printf("tagged gas particle: T_tr %.5f +- %.5f, T_rot %.5f +- %.5f\n", r.T_tr, r.T_tr_err,
            r.T_rot, r.T_rot_err);
     assert_true(within(r.T_tr, r.T_tr_err, 1.0, 0.0, 4.0, 0.0));
