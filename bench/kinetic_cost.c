@@ -75,13 +75,13 @@ static double answer_seconds(gm_kinetic_iterate_mode mode, double *ratio)
 
 int main(void)
 {
-    double r_never, r_auto;
+    double r_never, r_iterate;
     double t_never = answer_seconds(GM_KINETIC_NEVER, &r_never);
-    double t_auto = answer_seconds(GM_KINETIC_AUTO, &r_auto);
+    double t_iterate = answer_seconds(GM_KINETIC_ALWAYS, &r_iterate);
     printf("answer\tseconds\tlight T_rot/T_tr\n");
     printf("closure (never)\t%.4f\t%.4f\n", t_never, r_never);
-    printf("iterate (auto)\t%.4f\t%.4f\n", t_auto, r_auto);
-    printf("ratio of costs\t%.0f\n\n", t_auto / t_never);
+    printf("iterate (always)\t%.4f\t%.4f\n", t_iterate, r_iterate);
+    printf("ratio of costs\t%.0f\n\n", t_iterate / t_never);
 
     /* the closure's state, as the iterate sees it */
     gm_scene *s = fig2(GM_KINETIC_NEVER);
