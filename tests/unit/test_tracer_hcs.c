@@ -222,7 +222,7 @@ static void test_components_are_species(void **state)
     gm_tracer_bath_components comp = {2, weight, theta_v, theta_w};
     double T1[2] = {1.0, 1.0}, R1[2] = {2.0, 1.0};
     double T2[3] = {tv[0], tv[1], 1.0}, R2[3] = {tw[0], tw[1], 1.0};
-    gm_tracer_hcs_options o = {32768, 3, 200, 10, 0, 40, 0};
+    gm_tracer_hcs_options o = {16384, 3, 200, 10, 0, 40, 0};
     gm_tracer_hcs_result a, b;
     assert_int_equal(
         gm_tracer_hcs_tagged(one, 1, &comp, T1, R1, xi, NULL, 0, &o, &a, NULL, NULL, &e), GM_OK);
