@@ -110,6 +110,7 @@
       }
     }
     if ($('model').value !== 'paper') req.model = $('model').value;
+    if ($('kinetic').value !== 'never') req.kinetic_iterate = $('kinetic').value;
     setIf(req.times, 'from', value($('t-from')));
     setIf(req.times, 'to', value($('t-to')));
     setIf(req.times, 'points', value($('t-points')));
@@ -124,6 +125,7 @@
     $('g2').value = req.pair_correlation || 'py';
     $('start').value = req.start || 'hcs';
     $('model').value = req.model || 'paper';
+    $('kinetic').value = req.kinetic_iterate || 'never';
     const pairs = req.restitution && req.restitution.pairs;
     $('pairs').value = pairs ? JSON.stringify(pairs) : '';
     const t = req.times || {};

@@ -285,6 +285,24 @@ test('the expected model deviation is shown beside the numbers, and a simulation
   assert.match(await page.textContent('#curl-text'), /\/v1\/simulate/);
   // from the HCS it warms up first, as the calibration map's simulations do
   assert.match(await page.textContent('#curl-text'), /"warmup":300/);
+  // the kinetic iterate through the form: the summary says so exactly when
+  // the API's answer to the same request does (meta.hcs.temperatures)
+  await page.selectOption('#kinetic', 'finite_tails');
+  await page.click('#compute');
+  await page.waitForSelector('#status[data-state="done"]', { timeout: 60000 });
+  const reqIt = await page.evaluate(() => JSON.parse(document.querySelector('#curl-text')
+    .textContent.split("-d '")[1].split("' \\")[0]));
+  assert.equal(reqIt.kinetic_iterate, 'finite_tails');
+  const it = (await api('/v1/msd', reqIt)).doc;
+  assert.equal((await page.textContent('#summary')).includes('one kinetic iterate'),
+    it.meta.hcs.temperatures === 'kinetic_iterate', await page.textContent('#summary'));
+  // with the paper's model it is refused, and marked at its field
+  await page.selectOption('#model', 'paper');
+  await page.click('#compute');
+  await page.waitForSelector('#status[data-state="error"]');
+  assert.ok(await page.locator('#kinetic').evaluate((el) => el.classList.contains('invalid')));
+  await page.selectOption('#kinetic', 'never');
+  await page.selectOption('#model', 'extended');
   // per-pair restitution: a pair listed twice is marked at the pairs field
   await page.fill('#pairs', JSON.stringify([{ species: [0, 1], normal: 0.8 },
     { species: [1, 0], normal: 0.7 }]));
