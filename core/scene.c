@@ -680,6 +680,13 @@ static int solve_hcs(gm_scene *s, gm_error *err)
                 s, xi, res.relaxation_rate > 0 ? 1.0 / res.relaxation_rate : NAN, err);
         else if (status == GM_OK && s->kinetic_iterate != GM_KINETIC_NEVER)
             kinetic_iterate_declined(s);
+        else if (status == GM_OK && gm_hcs_is_mixture(s->hcs_state) &&
+                 gm_scene_heavy_spin_tail(s) >= 0)
+            gm_scene_warn(s, "the temperatures are the closure's; \"kinetic_iterate\": \"always\" "
+                             "would take them from one kinetic iterate instead (docs/theory.md "
+                             "6.12: on the paper's Fig. 2 it closes the closure's 6 %% gap in the "
+                             "temperature ratios, but on most such mixtures of the calibration "
+                             "map, with a spin tail past the pole, it was worse than the closure)");
         if (status == GM_OK) /* the served HCS's move from the paper's */
             hcs_shift(s, T_tr_p, T_rot_p, xi_paper, xi);
         free(paper);

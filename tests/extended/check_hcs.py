@@ -357,7 +357,8 @@ for name, req in CASES.items():
     if served:
         check("%s: no kinetic iterate unless asked" % name,
               "temperatures" not in ans["meta"]["hcs"] and
-              not any("kinetic iterate" in x for x in ans["meta"]["warnings"]))
+              not any("the temperatures are one kinetic iterate" in x
+                      for x in ans["meta"]["warnings"]))
         w = closure_residuals(req, ans)
         check("%s: the answer solves the mixture of Maxwellians' balances of <E>, <E_w>, <E^2>, "
               "<E_w^2>, <E E_w> (worst %.1e)" % (name, w), w < 1e-8, "%.3g" % w)
