@@ -22,6 +22,7 @@
 
 #include "core/scene.h"
 #include "core/scene_kinetic.h"
+#include "core/scene_tracers.h"
 #include "core/superstat.h"
 #include "core/tracer_hcs.h"
 #include "core/transport.h"
@@ -99,8 +100,9 @@ int main(void)
                                 tw + i * C);
     gm_tracer_bath_components comp = {C, w, tv, tw};
     /* the served settings (scene_kinetic.c) for the light species */
-    double tau_v = gm_tau_v(s->mix, 0, s->T_tr, s->T_rot), u_D = 8.0 * tau_v;
-    double warm = 32.0 * s->relaxation_time, rewarm = u_D / 8.0;
+    double tau_v = gm_tau_v(s->mix, 0, s->T_tr, s->T_rot);
+    double u_D = GM_TRACER_GREEN_KUBO_TAU_V * tau_v;
+    double warm = GM_TRACER_WARMUP_RELAXATIONS * s->relaxation_time, rewarm = u_D / 8.0;
     double observe = u_D * (1.0 + (GM_TRACER_HCS_ORIGINS - 1.0) / GM_TRACER_HCS_LAG_SLOTS);
     double rate = gm_tracer_hcs_event_rate(s->mix, 0, s->T_tr);
     double served =

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "scene_tracers.h"
 #include "spin_tail.h"
 #include "superstat.h"
 #include "tracer_hcs.h"
@@ -62,13 +63,13 @@ int gm_scene_kinetic_iterate(gm_scene *s, double xi, double relax, gm_error *err
         rel_tr[k] = rel_rot[k] = NAN;
         if (mix->density[k] <= 0.0)
             continue;
-        /* the length: the Green-Kubo window of tracer_hcs in the paper's
-         * tau_v, a warm-up of many relaxation times, each batch one chain
-         * (re-warmed briefly between particles, already stationary); the
-         * samples: what GM_KINETIC_EVENTS buys */
+        /* the length as a tracer's (scene_tracers.h): the Green-Kubo window
+         * in the paper's tau_v, a warm-up of many relaxation times, each
+         * batch one chain (re-warmed briefly between particles, already
+         * stationary); the samples: what GM_KINETIC_EVENTS buys */
         double tau_v = gm_tau_v(mix, k, s->T_tr, s->T_rot);
-        double u_D = 8.0 * tau_v;
-        double warm = 32.0 * (isfinite(relax) && relax > 0 ? relax : u_D);
+        double u_D = GM_TRACER_GREEN_KUBO_TAU_V * tau_v;
+        double warm = GM_TRACER_WARMUP_RELAXATIONS * (isfinite(relax) && relax > 0 ? relax : u_D);
         double rewarm = u_D / 8.0;
         double observe = u_D * (1.0 + (GM_TRACER_HCS_ORIGINS - 1.0) / GM_TRACER_HCS_LAG_SLOTS);
         double rate = gm_tracer_hcs_event_rate(mix, k, s->T_tr);
@@ -83,6 +84,11 @@ int gm_scene_kinetic_iterate(gm_scene *s, double xi, double relax, gm_error *err
         gm_tracer_hcs_result r;
         status = gm_tracer_hcs_tagged(mix, k, &comp, s->T_tr, s->T_rot, xi, NULL, 0, &o, &r, NULL,
                                       NULL, err);
+        if (status == GM_EBUDGET)
+            gm_fail(err, GM_EBUDGET, -1, "",
+                    "the kinetic iterate ran out of the compute budget (about a second per "
+                    "species here; \"kinetic_iterate\": \"never\" gives the closure's "
+                    "temperatures in milliseconds)");
         if (status != GM_OK)
             break;
         T_tr[k] = r.T_tr;
