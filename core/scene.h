@@ -120,9 +120,9 @@ typedef struct gm_scene {
      * errors of its temperatures, D and MSD (the largest over the times) at
      * [3k], [3k+1], [3k+2]; NAN for the other species; NULL without such */
     double *tracer_error;
-    /* the extended model where its closure flags its spin moments: the
-     * relative errors of T_tr and T_rot at [2k], [2k+1] from one kinetic
-     * iterate (scene_kinetic.h; NAN for a tracer); NULL without it */
+    /* the extended model where a kinetic iterate gave the temperatures
+     * (kinetic_iterate, scene_kinetic.h): the relative errors of T_tr and
+     * T_rot at [2k], [2k+1] (NAN for a tracer); NULL without it */
     double *kinetic_error;
     /* a mixture state's parameters (superstat.h; the family from hcs_state) */
     double superstat_param[GM_SUPERSTAT_MAX_SPECIES][5];
