@@ -22,20 +22,9 @@
 #include "core/scene.h"
 #include "core/superstat.h"
 
+#include "bench/bench_time.h"
+
 #define REPS 41
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 typedef struct bench_case {
     const char *name;

@@ -27,18 +27,7 @@
 #include "core/tracer_hcs.h"
 #include "core/transport.h"
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
+#include "bench/bench_time.h"
 
 static gm_scene *fig2(gm_kinetic_iterate_mode mode)
 {

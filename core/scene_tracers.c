@@ -215,8 +215,12 @@ int gm_scene_hcs_with_tracers(gm_scene *s, double xi_paper, double relax_paper, 
     double *block = h->a20 != NULL ? malloc(6 * n * sizeof *block) : NULL;
     double *st = malloc((2 * nt + 1) * sizeof *st);
     size_t *order = malloc((nt + 1) * sizeof *order);
+    /* the hosts' temperatures may come from a kinetic iterate */
+    free(s->kinetic_error);
+    s->kinetic_error = h->kinetic_error != NULL ? malloc(2 * n * sizeof *s->kinetic_error) : NULL;
     if (s->spin_tail == NULL || s->hcs_shift == NULL || s->tracer_error == NULL ||
-        (h->a20 != NULL && block == NULL) || st == NULL || order == NULL) {
+        (h->a20 != NULL && block == NULL) || st == NULL || order == NULL ||
+        (h->kinetic_error != NULL && s->kinetic_error == NULL)) {
         gm_scene_free(h);
         free(names);
         free(guess);
@@ -227,20 +231,7 @@ int gm_scene_hcs_with_tracers(gm_scene *s, double xi_paper, double relax_paper, 
         return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the tracers' answer");
     }
     memset(s->superstat_param, 0, sizeof s->superstat_param);
-    free(s->kinetic_error);
-    s->kinetic_error = NULL;
-    if (h->kinetic_error != NULL) { /* the hosts' temperatures from a kinetic iterate */
-        s->kinetic_error = malloc(2 * n * sizeof *s->kinetic_error);
-        if (s->kinetic_error == NULL) {
-            gm_scene_free(h);
-            free(names);
-            free(guess);
-            free(paper);
-            free(block);
-            free(st);
-            free(order);
-            return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the tracers' answer");
-        }
+    if (s->kinetic_error != NULL) {
         for (size_t k = 0; k < 2 * n; k++)
             s->kinetic_error[k] = NAN;
         for (size_t a = 0; a < nh; a++) {
