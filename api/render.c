@@ -347,6 +347,19 @@ static void gm_render_meta(const gm_request *req, gm_buf *b)
             if (s->kinetic_error != NULL) { /* scene_kinetic.h */
                 gm_json_put_key(b, "temperatures", 0);
                 gm_json_put_string(b, "kinetic_iterate");
+                /* which species' temperatures are the iterate's (the rest
+                 * keep the closure's) */
+                gm_json_put_key(b, "iterated_species", 0);
+                gm_buf_putc(b, '[');
+                int first = 1;
+                for (size_t k = 0; k < s->mix->n; k++)
+                    if (isfinite(s->kinetic_error[2 * k])) {
+                        if (!first)
+                            gm_buf_putc(b, ',');
+                        gm_json_put_string(b, gm_request_name(req, k));
+                        first = 0;
+                    }
+                gm_buf_putc(b, ']');
             }
             if (s->tracer_error != NULL) { /* tracers from their own kinetic equation */
                 gm_json_put_key(b, "tracers", 0);

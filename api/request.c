@@ -79,7 +79,7 @@ static const char *const gm_restitution_fields[] = {"normal", "tangential", "pai
 static const char *const gm_pair_fields[] = {"species", "normal", "tangential"};
 static const char *const gm_model_names[] = {"paper", "extended"};
 /* in the order of gm_kinetic_iterate_mode */
-static const char *const gm_kinetic_names[] = {"never", "finite_tails", "always"};
+static const char *const gm_kinetic_names[] = {"never", "light_species", "finite_tails", "always"};
 static const char *const gm_grid_fields[] = {"from", "to", "points", "spacing"};
 enum { GRID_FROM, GRID_TO, GRID_POINTS, GRID_SPACING };
 
@@ -1039,10 +1039,11 @@ static int gm_request_from_tree(gm_request *req, gm_endpoint endpoint, const cJS
     in.model = gm_enum(f[TOP_MODEL], "/model", gm_model_names, GM_COUNT(gm_model_names),
                        GM_MODEL_PAPER, prob);
     in.kinetic_iterate = gm_enum(f[TOP_KINETIC], "/kinetic_iterate", gm_kinetic_names,
-                                 GM_COUNT(gm_kinetic_names), GM_KINETIC_NEVER, prob);
-    /* the iterate refines the extended model's HCS: elsewhere a choice of
-     * it would be silently meaningless */
-    if (in.kinetic_iterate > GM_KINETIC_NEVER && in.model >= 0 && in.start >= 0 &&
+                                 GM_COUNT(gm_kinetic_names), GM_KINETIC_LIGHT_SPECIES, prob);
+    /* the iterate refines the extended model's HCS: elsewhere asking for it
+     * would be silently meaningless (light_species, the default, is a rule
+     * that picks no species there) */
+    if (in.kinetic_iterate >= GM_KINETIC_FINITE_TAILS && in.model >= 0 && in.start >= 0 &&
         (in.model != GM_MODEL_EXTENDED || in.start != GM_START_HCS))
         gm_problem_add(prob, GM_PROBLEM_VALUE, "/kinetic_iterate",
                        "\"%s\" needs \"model\": \"extended\" and \"start\": \"hcs\" (the "

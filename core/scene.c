@@ -574,39 +574,6 @@ void gm_scene_hcs_series(gm_scene *s)
 }
 
 /* The HCS path: Haff's law and the closed-form MSD; no ODE. */
-/* The kinetic iterate's statistical errors (scene_kinetic.h): into the
- * error estimate (a temperature ratio carries both species' errors; D, the
- * MSD and tau_v follow T_tr with sensitivity <= 1) and one warning. */
-static void kinetic_iterate_report(gm_scene *s)
-{
-    size_t n = s->mix->n;
-    const double *e = s->kinetic_error;
-    char label[GM_SCENE_LABEL_SIZE], list[GM_WARNING_SIZE] = "";
-    size_t used = 0;
-    for (size_t k = 0; k < n; k++) {
-        if (!isfinite(e[2 * k]))
-            continue;
-        double worst = fmax(e[2 * k], isfinite(e[2 * k + 1]) ? e[2 * k + 1] : 0.0);
-        s->error_estimate = fmax(s->error_estimate, hypot(worst, e[0]));
-        int w =
-            isfinite(e[2 * k + 1])
-                ? snprintf(list + used, sizeof list - used, "%s%s T_tr %.1f %%, T_rot %.1f %%",
-                           used ? "; " : "", gm_scene_species_label(s, k, label), 100 * e[2 * k],
-                           100 * e[2 * k + 1])
-                : snprintf(list + used, sizeof list - used, "%s%s T_tr %.1f %%", used ? "; " : "",
-                           gm_scene_species_label(s, k, label), 100 * e[2 * k]);
-        if (w < 0 || (size_t)w >= sizeof list - used)
-            break;
-        used += (size_t)w;
-    }
-    gm_scene_warn(s,
-                  "the temperatures are one kinetic iterate on the mixture-of-Maxwellians "
-                  "state (a tagged-particle Monte-Carlo of each species among partners drawn "
-                  "from it, docs/theory.md 6.12, as the request asks); their statistical "
-                  "errors: %s",
-                  list);
-}
-
 /* A requested kinetic iterate not applied: why. */
 static void kinetic_iterate_declined(gm_scene *s)
 {
@@ -627,7 +594,8 @@ static void kinetic_iterate_declined(gm_scene *s)
                       "\"kinetic_iterate\": \"finite_tails\" is not applied here: the spin "
                       "tail of %s is past the closure's pole (its fourth moment diverges), "
                       "where the iterate did worse than the closure on the calibration "
-                      "simulations (docs/theory.md 6.12; \"always\" applies it anyway)",
+                      "simulations, and no species is light among heavies (docs/theory.md "
+                      "6.12-6.13; \"always\" applies it anyway)",
                       gm_scene_species_label(s, (size_t)tail, label));
 }
 
@@ -673,20 +641,20 @@ static int solve_hcs(gm_scene *s, gm_error *err)
         memcpy(T_rot_p, s->T_rot, n * sizeof *T_rot_p);
         double xi_paper = xi;
         status = nonmaxwellian_hcs(s, &xi, err);
-        /* where the closure flags its own spin moments, the temperatures
-         * from one kinetic iterate on its state (scene_kinetic.h) */
+        /* the temperatures from one kinetic iterate on the closure's state
+         * where the request's rule picks a species (scene_kinetic.h) */
         if (status == GM_OK && gm_scene_needs_kinetic_iterate(s))
             status = gm_scene_kinetic_iterate(
                 s, xi, res.relaxation_rate > 0 ? 1.0 / res.relaxation_rate : NAN, err);
-        else if (status == GM_OK && s->kinetic_iterate != GM_KINETIC_NEVER)
+        else if (status == GM_OK && s->kinetic_iterate >= GM_KINETIC_FINITE_TAILS)
             kinetic_iterate_declined(s);
         else if (status == GM_OK && gm_hcs_is_mixture(s->hcs_state) &&
                  gm_scene_heavy_spin_tail(s) >= 0)
             gm_scene_warn(s, "the temperatures are the closure's; \"kinetic_iterate\": \"always\" "
                              "would take them from one kinetic iterate instead (docs/theory.md "
-                             "6.12: on the paper's Fig. 2 it closes the closure's 6 %% gap in the "
-                             "temperature ratios, but on most such mixtures of the calibration "
-                             "map, with a spin tail past the pole, it was worse than the closure)");
+                             "6.12: on most mixtures of the calibration map with a spin tail "
+                             "past the pole and no light species among heavies, it was worse "
+                             "than the closure)");
         if (status == GM_OK) /* the served HCS's move from the paper's */
             hcs_shift(s, T_tr_p, T_rot_p, xi_paper, xi);
         free(paper);
@@ -740,7 +708,7 @@ static int solve_hcs(gm_scene *s, gm_error *err)
                       e_T, e_xi, s->tolerance);
     /* the kinetic iterate's statistical error, after that numerical check */
     if (s->kinetic_error != NULL)
-        kinetic_iterate_report(s);
+        gm_scene_kinetic_report(s);
 
     /* A perturbation of the ratios decays at a rate lambda(t) proportional
      * to sqrt(T), i.e. like (1 + t/tau0)^(-lambda tau0): a power law.  With

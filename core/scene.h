@@ -41,13 +41,16 @@ typedef enum { GM_MODEL_PAPER = 0, GM_MODEL_EXTENDED = 1 } gm_model;
 
 /* When the extended model's HCS temperatures come from one kinetic iterate
  * on its mixture-of-Maxwellians state (scene_kinetic.h, docs/theory.md
- * 6.12): never (the closure's), on mixture states whose spin tails all have
- * finite fourth moments (where the calibration simulations found it
- * better than the closure), or on every mixture state. */
+ * 6.12-6.13), nested: never (the closure's); light_species (the iterate for
+ * each light species among heavier partners, gm_scene_is_light_among_heavies,
+ * the closure for the others: the request's default); finite_tails (every
+ * species where all spin tails have finite fourth moments, light_species
+ * elsewhere); always (every species of every mixture state). */
 typedef enum {
     GM_KINETIC_NEVER = 0,
-    GM_KINETIC_FINITE_TAILS = 1,
-    GM_KINETIC_ALWAYS = 2
+    GM_KINETIC_LIGHT_SPECIES = 1,
+    GM_KINETIC_FINITE_TAILS = 2,
+    GM_KINETIC_ALWAYS = 3
 } gm_kinetic_iterate_mode;
 
 /* Which state the HCS temperatures come from (docs/theory.md 6.6-6.9); the
@@ -87,7 +90,8 @@ typedef struct gm_scene {
     gm_integrator integrator;                /* for the numerical path */
     gm_model model;                          /* GM_MODEL_PAPER unless asked; the solve sets it to
                                                 the model actually used (paper from a given start) */
-    gm_kinetic_iterate_mode kinetic_iterate; /* GM_KINETIC_NEVER unless asked */
+    gm_kinetic_iterate_mode kinetic_iterate; /* 0: never; the API's default is
+                                                light_species */
     double deadline;                         /* gm_clock_seconds() value past which the
                                                 solve gives up with GM_EBUDGET; 0: none */
     /* Optional starting guess of the HCS solver (length n_species each,
@@ -189,19 +193,33 @@ int gm_scene_hcs_with_tracers(gm_scene *s, double xi_paper, double relax_paper, 
  * diverges), or -1 when there is none. */
 int gm_scene_heavy_spin_tail(const gm_scene *s);
 
-/* 1 when the scene's HCS is a mixture of Maxwellians and s->kinetic_iterate
- * asks for the iterate there: always, or (finite_tails) where no species'
- * spin tail is past the pole. */
+/* 1 when species k is a light species among heavies: at least
+ * GM_KINETIC_LIGHT_RATE_FRACTION of its collision rate (at the scene's
+ * T_tr) is with partners at least GM_KINETIC_LIGHT_MASS_RATIO times
+ * heavier (scene_kinetic.h, docs/theory.md 6.13). */
+int gm_scene_is_light_among_heavies(const gm_scene *s, size_t k);
+
+/* 1 when s->kinetic_iterate asks for species k's temperatures from the
+ * iterate on this scene: a mixture-of-Maxwellians HCS, k of positive
+ * density, and the mode's rule (gm_kinetic_iterate_mode) picks it. */
+int gm_scene_kinetic_species(const gm_scene *s, size_t k);
+
+/* 1 when gm_scene_kinetic_species picks at least one species. */
 int gm_scene_needs_kinetic_iterate(const gm_scene *s);
 
-/* Replaces s->T_tr, s->T_rot of every species of positive density by the
- * iterate's, rescaled so that the first species keeps its T_tr, moves
- * s->superstat_param to them (the log-means; the spreads stay), and fills
- * s->kinetic_error (the relative errors of T_tr and T_rot at [2k], [2k+1]).
- * xi is the closure's cooling rate, relax its relaxation time (sets the
- * warm-up).  Returns GM_OK, GM_ENOMEM, GM_EBUDGET (the deadline), with err
- * filled; the temperatures are untouched on failure. */
+/* Replaces s->T_tr, s->T_rot of every species gm_scene_kinetic_species
+ * picks by the iterate's, then rescales every species so that the first
+ * keeps its T_tr, moves s->superstat_param to the new temperatures (the
+ * log-means; the spreads stay), and fills s->kinetic_error (the relative
+ * errors of T_tr and T_rot at [2k], [2k+1]; NAN for the species not
+ * iterated).  xi is the closure's cooling rate, relax its relaxation time
+ * (sets the warm-up).  Returns GM_OK, GM_ENOMEM, GM_EBUDGET (the deadline),
+ * with err filled; the temperatures are untouched on failure. */
 int gm_scene_kinetic_iterate(gm_scene *s, double xi, double relax, gm_error *err);
+
+/* After a kinetic iterate (s->kinetic_error set): its statistical errors
+ * into s->error_estimate and one warning naming the species iterated. */
+void gm_scene_kinetic_report(gm_scene *s);
 
 /* The HCS series of every species from its values at t = 0 and s->tau0
  * (Haff's law: T falls as h^2, tau_v grows as 1/h, D falls as h with

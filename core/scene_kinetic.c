@@ -2,9 +2,11 @@
 #include "scene_kinetic.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "collision.h"
 #include "scene_tracers.h"
 #include "spin_tail.h"
 #include "superstat.h"
@@ -23,11 +25,40 @@ int gm_scene_heavy_spin_tail(const gm_scene *s)
     return worst;
 }
 
+int gm_scene_is_light_among_heavies(const gm_scene *s, size_t k)
+{
+    const gm_mixture *mix = s->mix;
+    if (!(mix->density[k] > 0.0))
+        return 0;
+    double all = 0.0, heavy = 0.0;
+    for (size_t i = 0; i < mix->n; i++) {
+        if (!(mix->density[i] > 0.0))
+            continue;
+        double nu = gm_collision_frequency(mix, k, i, s->T_tr);
+        all += nu;
+        if (mix->mass[i] >= GM_KINETIC_LIGHT_MASS_RATIO * mix->mass[k])
+            heavy += nu;
+    }
+    return all > 0.0 && heavy >= GM_KINETIC_LIGHT_RATE_FRACTION * all;
+}
+
+int gm_scene_kinetic_species(const gm_scene *s, size_t k)
+{
+    if (s->kinetic_iterate == GM_KINETIC_NEVER || !gm_hcs_is_mixture(s->hcs_state) ||
+        !(s->mix->density[k] > 0.0))
+        return 0;
+    if (s->kinetic_iterate == GM_KINETIC_ALWAYS ||
+        (s->kinetic_iterate == GM_KINETIC_FINITE_TAILS && gm_scene_heavy_spin_tail(s) < 0))
+        return 1;
+    return gm_scene_is_light_among_heavies(s, k);
+}
+
 int gm_scene_needs_kinetic_iterate(const gm_scene *s)
 {
-    if (s->kinetic_iterate == GM_KINETIC_NEVER || !gm_hcs_is_mixture(s->hcs_state))
-        return 0;
-    return s->kinetic_iterate == GM_KINETIC_ALWAYS || gm_scene_heavy_spin_tail(s) < 0;
+    for (size_t k = 0; k < s->mix->n; k++)
+        if (gm_scene_kinetic_species(s, k))
+            return 1;
+    return 0;
 }
 
 int gm_scene_kinetic_iterate(gm_scene *s, double xi, double relax, gm_error *err)
@@ -57,11 +88,20 @@ int gm_scene_kinetic_iterate(gm_scene *s, double xi, double relax, gm_error *err
         }
     gm_tracer_bath_components comp = {C, weight, theta_v, theta_w};
     int status = GM_OK;
+    /* which species: decided on the closure's temperatures, before any moves */
+    unsigned char *pick = malloc(n);
+    if (pick == NULL) {
+        free(block);
+        free(error);
+        return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the kinetic iterate");
+    }
+    for (size_t k = 0; k < n; k++)
+        pick[k] = (unsigned char)gm_scene_kinetic_species(s, k);
     for (size_t k = 0; k < n && status == GM_OK; k++) {
         T_tr[k] = s->T_tr[k];
         T_rot[k] = s->T_rot[k];
         rel_tr[k] = rel_rot[k] = NAN;
-        if (mix->density[k] <= 0.0)
+        if (!pick[k])
             continue;
         /* the length as a tracer's (scene_tracers.h): the Green-Kubo window
          * in the paper's tau_v, a warm-up of many relaxation times, each
@@ -98,15 +138,19 @@ int gm_scene_kinetic_iterate(gm_scene *s, double xi, double relax, gm_error *err
             rel_rot[k] = GM_KINETIC_ERROR_INFLATION * r.T_rot_err / r.T_rot;
         }
     }
+    free(pick);
     if (status != GM_OK) {
         free(block);
         free(error);
         return status;
     }
-    /* the scale: the first species keeps its T_tr (the request's); the
-     * state keeps the closure's shape (its spreads and correlation, the
-     * answer's cumulants) at the new temperatures, so that the drag of
-     * the memory and the answer describe one state */
+    /* the scale: the first species keeps its T_tr (the request's); a
+     * species not iterated keeps the closure's temperatures in the
+     * closure's scale (the one the iterates are in: their partners and
+     * cooling rate are the closure's); the state keeps the closure's shape
+     * (its spreads and correlation, the answer's cumulants) at the new
+     * temperatures, so that the drag of the memory and the answer describe
+     * one state */
     double scale = s->T_tr[0] / T_tr[0];
     for (size_t k = 0; k < n; k++) {
         if (mix->density[k] <= 0.0)
@@ -130,4 +174,49 @@ int gm_scene_kinetic_iterate(gm_scene *s, double xi, double relax, gm_error *err
     s->kinetic_error = error;
     free(block);
     return GM_OK;
+}
+
+/* The kinetic iterate's statistical errors (scene_kinetic.h): into the
+ * error estimate (a temperature ratio carries both species' errors; D, the
+ * MSD and tau_v follow T_tr with sensitivity <= 1) and one warning. */
+void gm_scene_kinetic_report(gm_scene *s)
+{
+    size_t n = s->mix->n;
+    const double *e = s->kinetic_error;
+    char label[GM_SCENE_LABEL_SIZE], list[GM_WARNING_SIZE] = "";
+    size_t used = 0;
+    for (size_t k = 0; k < n; k++) {
+        if (!isfinite(e[2 * k]))
+            continue;
+        double worst = fmax(e[2 * k], isfinite(e[2 * k + 1]) ? e[2 * k + 1] : 0.0);
+        s->error_estimate = fmax(s->error_estimate, hypot(worst, isfinite(e[0]) ? e[0] : 0.0));
+        int w =
+            isfinite(e[2 * k + 1])
+                ? snprintf(list + used, sizeof list - used, "%s%s T_tr %.1f %%, T_rot %.1f %%",
+                           used ? "; " : "", gm_scene_species_label(s, k, label), 100 * e[2 * k],
+                           100 * e[2 * k + 1])
+                : snprintf(list + used, sizeof list - used, "%s%s T_tr %.1f %%", used ? "; " : "",
+                           gm_scene_species_label(s, k, label), 100 * e[2 * k]);
+        if (w < 0 || (size_t)w >= sizeof list - used)
+            break;
+        used += (size_t)w;
+    }
+    int all = 1;
+    for (size_t k = 0; k < n; k++)
+        all &= !(s->mix->density[k] > 0.0) || isfinite(e[2 * k]);
+    if (all)
+        gm_scene_warn(s,
+                      "the temperatures are one kinetic iterate on the mixture-of-Maxwellians "
+                      "state (a tagged-particle Monte-Carlo of each species among partners "
+                      "drawn from it, docs/theory.md 6.12, as the request asks); their "
+                      "statistical errors: %s",
+                      list);
+    else
+        gm_scene_warn(s,
+                      "the temperatures of each light species among partners at least %g "
+                      "times heavier are one kinetic iterate on the mixture-of-Maxwellians "
+                      "state (docs/theory.md 6.13; the other species': the closure's; "
+                      "\"kinetic_iterate\": \"never\" gives the closure's for all); their "
+                      "statistical errors: %s",
+                      GM_KINETIC_LIGHT_MASS_RATIO, list);
 }

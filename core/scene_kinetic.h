@@ -17,11 +17,14 @@
  * temperatures with its shape kept (the drag of the memory is that
  * state's).
  *
- * It is paid only on request (gm_kinetic_iterate_mode): about a second per
- * species.  On the calibration simulations it was worse than the closure
- * where a spin tail is past the closure's pole (spin_tail.h: the
- * Monte-Carlo's T_rot then has no finite variance); docs/theory.md 6.12
- * has that result and the test where the fourth moments are finite. */
+ * It costs about a second per species iterated.  On the calibration
+ * simulations it was worse than the closure where a spin tail is past the
+ * closure's pole (spin_tail.h: the Monte-Carlo's T_rot then has no finite
+ * variance), better where the fourth moments are finite (docs/theory.md
+ * 6.12), and better for a light species among heavies wherever it was
+ * (6.13): the one case the request's default (light_species) applies it
+ * to, since there the partners enter the species' energies almost only
+ * through their temperatures, which the closure has within a per cent. */
 #ifndef GM_SCENE_KINETIC_H
 #define GM_SCENE_KINETIC_H
 
@@ -41,8 +44,16 @@
  * error is the batches' times this. */
 #define GM_KINETIC_ERROR_INFLATION 2.0
 
+/* A light species among heavies (gm_scene_is_light_among_heavies): at
+ * least this fraction of its collision rate with partners at least this
+ * many times heavier.  Written down with docs/theory.md 6.13's conditions,
+ * before the simulations that judged it were run. */
+#define GM_KINETIC_LIGHT_MASS_RATIO 10.0
+#define GM_KINETIC_LIGHT_RATE_FRACTION 0.75
+
 /* The solve itself is declared in scene.h's internal section (scene.c
- * calls it): gm_scene_heavy_spin_tail, gm_scene_needs_kinetic_iterate,
- * gm_scene_kinetic_iterate. */
+ * calls them): gm_scene_heavy_spin_tail, gm_scene_is_light_among_heavies,
+ * gm_scene_kinetic_species, gm_scene_needs_kinetic_iterate,
+ * gm_scene_kinetic_iterate, gm_scene_kinetic_report. */
 
 #endif

@@ -3,6 +3,7 @@
 
     python3 tools/calibration_campaign.py BIN_DIR OUT.jsonl --points N --seed S
                                           [--particles P] [--replicas R] [--jobs J]
+                                          [--keep-iterated]
 
 Draws N mixtures from a seeded generator (S fixes every draw: the same file
 on every run, up to the simulation's own seed, which is the point index),
@@ -15,6 +16,12 @@ Green-Kubo D with their standard errors over the replicas, and the
 cumulants a20, a02, a11 (and b) with theirs at the first and last time.  Nothing of the
 theory is stored: the deviations of any model are computed from these lines
 by tools/calibration_build.py, so the same campaign calibrates every model.
+
+With --keep-iterated only the drawn mixtures whose extended answer takes a
+species' temperatures from the kinetic iterate by default (the light
+species among heavies of docs/theory.md 6.13, a few per cent of the draws)
+are simulated: the held-out test of that rule, drawn from the same space
+with new seeds.  Each kept point keeps its index among the N drawn.
 
 The space covered (the dimensionless groups of docs/theory.md): normal
 restitution 0.4..1, tangential -1..1, mass ratios 1/20..500, size ratios
@@ -130,6 +137,16 @@ def keep_indices(times, n_keep=12):
     return sorted(picks)
 
 
+def iterated_by_default(bin_dir, request):
+    """1 when the extended answer's default takes a species' temperatures
+    from the kinetic iterate (meta.hcs.temperatures)."""
+    p = subprocess.run([os.path.join(bin_dir, "granmix"), "temperatures"],
+                       input=json.dumps(dict(request, model="extended")), capture_output=True,
+                       text=True)
+    return p.returncode == 0 and \
+        json.loads(p.stdout)["meta"]["hcs"].get("temperatures") == "kinetic_iterate"
+
+
 def run_point(args, index, request):
     t0 = time.time()
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -178,9 +195,18 @@ def main():
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--warmup", type=int, default=0,
                     help="collisions per host particle before the clocks start (0: none)")
+    ap.add_argument("--keep-iterated", action="store_true",
+                    help="simulate only the mixtures whose extended answer iterates a species")
     args = ap.parse_args()
     rng = random.Random(args.seed)
     mixtures = [draw_mixture(rng) for _ in range(args.points)]
+    keep = range(args.points)
+    if args.keep_iterated:
+        with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+            flags = list(pool.map(lambda m: iterated_by_default(args.bin, m), mixtures))
+        keep = [i for i in range(args.points) if flags[i]]
+        print("campaign: %d of %d drawn mixtures iterated by default" % (len(keep), args.points),
+              file=sys.stderr, flush=True)
     done = {}
     if os.path.exists(args.out):  # resume an interrupted campaign
         with open(args.out) as f:
@@ -188,7 +214,7 @@ def main():
                 if line.strip():
                     rec = json.loads(line)
                     done[rec["id"]] = rec
-    todo = [i for i in range(args.points) if i not in done]
+    todo = [i for i in keep if i not in done]
     t0 = time.time()
     with open(args.out, "a") as f, \
             concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:

@@ -10,7 +10,10 @@ MODE "finite_tails": the simulated mixtures whose extended HCS is a mixture
 of Maxwellians with every spin tail's fourth moment finite (the closure
 alone, "kinetic_iterate": "never", says so); MODE "flagged": those with a
 spin tail past the pole (run with "always", which applies the iterate
-there).  With --sample, N of them drawn with seed S, leaving out the
+there); MODE "light_species": those where that rule (the request's default,
+docs/theory.md 6.13) iterates at least one species, every species of them
+judged (the others' ratios to the first species move too), each row marked
+with whether its species was iterated and whether the mixture is flagged.  With --sample, N of them drawn with seed S, leaving out the
 (set, id) pairs of SEEN.json.  For each, the extended model's
 `temperatures` with the iterate and with "never" (the closure), both
 measured against the simulation with the calibration map's own temperature
@@ -22,7 +25,10 @@ are summarised) and exits 1 when one fails.
 
 data/kinetic/flagged_states.json holds the first run (labels "flagged" and
 "finite_tails_seen": the 40 mixture states that suggested the second test);
-data/kinetic/finite_tails.json the second.
+data/kinetic/finite_tails.json the second; data/kinetic/light_species.json
+the held-out test of the light-species rule, on simulations drawn for it
+(data/kinetic/light_species_seed13.jsonl and _seed14.jsonl,
+tools/calibration_campaign.py --keep-iterated).
 """
 import json
 import os
@@ -64,7 +70,7 @@ def run(bin_dir, out_path, mode, sets, sample, seed, seen):
             closure = granmix(bin_dir, "temperatures", req)
             if closure["meta"]["hcs"].get("closure") not in MIXTURE_STATES:
                 continue
-            if flagged(closure) == (mode == "flagged"):
+            if mode == "light_species" or flagged(closure) == (mode == "flagged"):
                 candidates.append((name, rec, closure))
     if sample is not None:
         random.Random(seed).shuffle(candidates)
@@ -75,12 +81,17 @@ def run(bin_dir, out_path, mode, sets, sample, seed, seen):
                    kinetic_iterate="always" if mode == "flagged" else mode)
         it = granmix(bin_dir, "temperatures", req)
         if it["meta"]["hcs"].get("temperatures") != "kinetic_iterate":
+            if mode == "light_species":  # the rule picks no species here
+                continue
             raise SystemExit("%s %d: the iterate was not applied" % (name, rec["id"]))
+        iterated = it["meta"]["hcs"]["iterated_species"]
         for k, (a, b) in enumerate(zip(species_deviations(rec, it),
                                        species_deviations(rec, closure), strict=True)):
             rows.append({"set": name, "id": rec["id"], "species": k, "mode": mode,
                          "iterate": a[0], "iterate_err": a[1], "closure": b[0],
-                         "closure_err": b[1], "n_species": len(rec["species"])})
+                         "closure_err": b[1], "n_species": len(rec["species"]),
+                         "iterated": rec["request"]["species"][k]["name"] in iterated,
+                         "flagged": flagged(closure)})
     json.dump({"rows": rows}, open(out_path, "w"), indent=0)
 
 
@@ -142,7 +153,8 @@ def main(argv):
             opts[a] = next(rest)
         else:
             sets.append(a)
-    if len(argv) < 4 or "--mode" not in opts or opts["--mode"] not in ("finite_tails", "flagged"):
+    if len(argv) < 4 or "--mode" not in opts or \
+            opts["--mode"] not in ("finite_tails", "flagged", "light_species"):
         print(__doc__)
         return 2
     seen = set()
