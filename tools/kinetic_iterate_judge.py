@@ -135,6 +135,23 @@ def check(out_path, label):
          s["worst_iterate"] <= s["worst_closure"] + 0.01),
         ("3. better in more species than worse", s["better"] > s["worse"]),
     ]
+    if label == "light_species":  # docs/theory.md 6.13's fourth condition
+        for what, subset in (("iterated species", [r for r in judged if r["iterated"]]),
+                             ("the others", [r for r in judged if not r["iterated"]]),
+                             ("flagged mixtures", [r for r in judged if r["flagged"]]),
+                             ("finite tails", [r for r in judged if not r["flagged"]])):
+            if subset:
+                f = summary(subset)
+                print("  %-20s %4d species: median |dev| %.2f %% (closure %.2f %%), worst %.1f %% "
+                      "(closure %.1f %%), better in %d, worse in %d, the same in %d"
+                      % (what, f["species"], 100 * f["median_iterate"], 100 * f["median_closure"],
+                         100 * f["worst_iterate"], 100 * f["worst_closure"], f["better"],
+                         f["worse"], f["ties"]))
+        flagged_rows = [r for r in judged if r["flagged"]]
+        f = summary(flagged_rows) if flagged_rows else None
+        conditions.append(("4. on the flagged mixtures, the median falls and better outnumbers "
+                           "worse", f is not None and f["median_iterate"] < f["median_closure"]
+                           and f["better"] > f["worse"]))
     failed = 0
     for text, ok in conditions:
         print("%s %s (%s)" % ("ok  " if ok else "FAIL", text, label))

@@ -41,8 +41,11 @@ def granmix(endpoint, request):
     CPU seconds of the child)."""
     t0 = time.time()
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    p = subprocess.run([os.path.join(BIN, "granmix"), endpoint], input=json.dumps(request),
-                       capture_output=True, text=True)
+    # "kinetic_iterate": "always" costs about a second per species, more on
+    # a loaded machine: past the command's default budget of 10 s
+    budget = ["--compute-seconds", "300"] if endpoint != "simulate" else []
+    p = subprocess.run([os.path.join(BIN, "granmix")] + budget + [endpoint],
+                       input=json.dumps(request), capture_output=True, text=True)
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     dt = time.time() - t0
     cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
@@ -204,9 +207,10 @@ class Report:
     def __init__(self):
         self.rows = []      # (case, quantity, theory, sim, err, model)
         self.expected = {}  # (case, model) -> meta.model.expected_deviation
-        # case -> {"start": (closure dev, iterate dev), "own": (...)}: the
-        # largest temperature-ratio deviations of the extended model without
-        # and with its kinetic iterate (docs/theory.md 6.12)
+        # case -> {"start": (closure, default, always), "own": (...)}: the
+        # largest temperature-ratio deviations of the extended model with
+        # "kinetic_iterate" never, the default (light_species) and always
+        # (docs/theory.md 6.12-6.13)
         self.iterate = {}
 
     def add(self, case, what, theory, sim, err, model="paper"):
@@ -256,12 +260,15 @@ def run_case(case, report, lines, perf):
     req_ext = dict(req)
     req_ext["model"] = "extended"
     ext, _, _ = granmix("msd", req_ext)
-    # the kinetic iterate on request, where the extended HCS is a mixture
-    # of Maxwellians (it is not the default: docs/theory.md 6.12)
+    # the kinetic iterate, where the extended HCS is a mixture of
+    # Maxwellians: the closure alone, the default (light species among
+    # heavies), on every species (docs/theory.md 6.12-6.13)
     ext_it = None
     if (ext["meta"]["hcs"] or {}).get("closure") in ("lognormal_mixture", "coupled_mixture"):
-        ext_it, _, _ = granmix("msd", dict(req_ext, kinetic_iterate="always"))
-        report.iterate[case["key"]] = {"start": iterate_devs(req, sim_last(d), ext, ext_it)}
+        ext_never, _, _ = granmix("msd", dict(req_ext, kinetic_iterate="never"))
+        ext_always, _, _ = granmix("msd", dict(req_ext, kinetic_iterate="always"))
+        ext_it = (ext_never, ext, ext_always)
+        report.iterate[case["key"]] = {"start": iterate_devs(req, sim_last(d), ext_it)}
     report.expected[(case["key"], "paper")] = d["meta"]["model"]["expected_deviation"]
     report.expected[(case["key"], "extended")] = ext["meta"]["model"]["expected_deviation"]
     sim = d["simulation"]
@@ -387,14 +394,13 @@ def sim_last(d):
     return out
 
 
-def iterate_devs(req, sim_T, ext, ext_it):
+def iterate_devs(req, sim_T, answers):
     """The largest |simulation / model - 1| of the temperature ratios
-    (T_tr against the first host's, T_rot/T_tr) for the extended answer and
-    for the same with its kinetic iterate."""
+    (T_tr against the first host's, T_rot/T_tr) for each answer."""
     ref = next(i for i, s in enumerate(req["species"]) if s["density"] > 0)
-    worst = [0.0, 0.0]
+    worst = [0.0] * len(answers)
     for k, (T, R) in enumerate(sim_T):
-        for m, th in enumerate((ext, ext_it)):
+        for m, th in enumerate(answers):
             sp = th["species"]
             if k != ref:
                 worst[m] = max(worst[m],
@@ -420,7 +426,7 @@ def warm_rows(case, req, d, ext, times, picks, report, lines, perf, ext_it=None)
                  min(replicas, os.cpu_count() or 1), sim["particles"]))
     sp_w = sim["species"]
     if ext_it is not None:
-        report.iterate[case["key"]]["own"] = iterate_devs(req, sim_last(dw), ext, ext_it)
+        report.iterate[case["key"]]["own"] = iterate_devs(req, sim_last(dw), ext_it)
     names = [s["name"] for s in dw["species"]]
     n = len(names)
     last = len(times) - 1
@@ -591,18 +597,19 @@ def main():
                 exp_cell(e, "D"), meas_cell(cs, ("D",)), exp_cell(e, "msd"),
                 meas_cell(cs, ("msd",))))
     head.append("")
-    head.append("### The kinetic iterate, on request\n")
-    head.append("The extended model's temperatures with `\"kinetic_iterate\": \"always\"` "
-                "(docs/theory.md 6.12: one kinetic iterate on its mixture-of-Maxwellians "
-                "state; not the default, because on the calibration simulations it was worse "
-                "than the closure where a spin tail is past the closure's pole) beside the "
-                "closure's, on every case whose extended HCS is such a mixture: the largest "
-                "|simulation / model - 1| of the temperature ratios (T_tr against the first "
-                "species', T_rot/T_tr), at the end of the run from the theory's start and "
-                "from the simulation's own HCS (warm-up).\n")
-    head.append("| case | from the start: closure | from the start: iterate | own HCS: closure | "
-                "own HCS: iterate |")
-    head.append("|---|---|---|---|---|")
+    head.append("### The kinetic iterate\n")
+    head.append("The extended model's temperatures with `\"kinetic_iterate\"` `never` (the "
+                "closure's), the default `light_species` (one kinetic iterate for each light "
+                "species among heavies, docs/theory.md 6.13; these are the extended columns "
+                "above) and `always` (every species, 6.12; not the default, because on the "
+                "calibration simulations it was worse than the closure where a spin tail is "
+                "past the closure's pole), on every case whose extended HCS is a mixture of "
+                "Maxwellians: the largest |simulation / model - 1| of the temperature ratios "
+                "(T_tr against the first species', T_rot/T_tr), at the end of the run from the "
+                "theory's start and from the simulation's own HCS (warm-up).\n")
+    head.append("| case | from the start: never | default | always | own HCS: never | "
+                "default | always |")
+    head.append("|---|---|---|---|---|---|---|")
     for case in CASES:
         it = report.iterate.get(case["key"])
         if it is None:
@@ -610,7 +617,7 @@ def main():
         cells = []
         for part in ("start", "own"):
             v = it.get(part)
-            cells += ["%.1f %%" % (100 * v[0]), "%.1f %%" % (100 * v[1])] if v else ["n/a"] * 2
+            cells += ["%.1f %%" % (100 * x) for x in v] if v else ["n/a"] * 3
         head.append("| %s | %s |" % (case["key"], " | ".join(cells)))
     head.append("")
     head.append(DISCUSSION)

@@ -110,7 +110,7 @@
       }
     }
     if ($('model').value !== 'paper') req.model = $('model').value;
-    if ($('kinetic').value !== 'never') req.kinetic_iterate = $('kinetic').value;
+    if ($('kinetic').value !== 'light_species') req.kinetic_iterate = $('kinetic').value;
     setIf(req.times, 'from', value($('t-from')));
     setIf(req.times, 'to', value($('t-to')));
     setIf(req.times, 'points', value($('t-points')));
@@ -125,7 +125,7 @@
     $('g2').value = req.pair_correlation || 'py';
     $('start').value = req.start || 'hcs';
     $('model').value = req.model || 'paper';
-    $('kinetic').value = req.kinetic_iterate || 'never';
+    $('kinetic').value = req.kinetic_iterate || 'light_species';
     const pairs = req.restitution && req.restitution.pairs;
     $('pairs').value = pairs ? JSON.stringify(pairs) : '';
     const t = req.times || {};
@@ -293,7 +293,8 @@
       (m.hcs && m.hcs.closure ? ', HCS state: ' + (CLOSURES[m.hcs.closure] || m.hcs.closure) : '') +
       /* meta.hcs.temperatures: one kinetic iterate on that state (6.12) */
       (m.hcs && m.hcs.temperatures === 'kinetic_iterate'
-        ? '; temperatures from one kinetic iterate on it (Monte-Carlo)' : '') +
+        ? '; temperatures of ' + m.hcs.iterated_species.join(', ') +
+          ' from one kinetic iterate on it (Monte-Carlo)' : '') +
       /* meta.hcs.tracers: tracers from their own kinetic equation (6.11) */
       (m.hcs && m.hcs.tracers ? '; tracers from their own kinetic equation (Monte-Carlo)' : '');
     const w = $('warnings');

@@ -296,12 +296,15 @@ test('the expected model deviation is shown beside the numbers, and a simulation
   const it = (await api('/v1/msd', reqIt)).doc;
   assert.equal((await page.textContent('#summary')).includes('one kinetic iterate'),
     it.meta.hcs.temperatures === 'kinetic_iterate', await page.textContent('#summary'));
+  if (it.meta.hcs.temperatures === 'kinetic_iterate')
+    assert.ok((await page.textContent('#summary')).includes('temperatures of ' +
+      it.meta.hcs.iterated_species.join(', ')), await page.textContent('#summary'));
   // with the paper's model it is refused, and marked at its field
   await page.selectOption('#model', 'paper');
   await page.click('#compute');
   await page.waitForSelector('#status[data-state="error"]');
   assert.ok(await page.locator('#kinetic').evaluate((el) => el.classList.contains('invalid')));
-  await page.selectOption('#kinetic', 'never');
+  await page.selectOption('#kinetic', 'light_species');
   await page.selectOption('#model', 'extended');
   // per-pair restitution: a pair listed twice is marked at the pairs field
   await page.fill('#pairs', JSON.stringify([{ species: [0, 1], normal: 0.8 },

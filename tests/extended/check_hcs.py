@@ -46,7 +46,11 @@ check = TALLY.check
 
 
 def run(endpoint, req):
-    return granmix(BIN, [endpoint], req)
+    # a kinetic iterate costs about a second per species, more on a loaded
+    # machine: its requests get a budget past the command's default 10 s
+    budget = ["--compute-seconds", "120"] if req.get("kinetic_iterate") in (
+        "finite_tails", "always") else []
+    return granmix(BIN, budget + [endpoint], req)
 
 
 def half_rule(n):
@@ -341,7 +345,7 @@ CASES = {
 # checked against the balances of the state it says it is (its groups).
 paths, families = set(), set()
 for name, req in CASES.items():
-    rc, out = run("temperatures", dict(req, model="extended"))
+    rc, out = run("temperatures", dict(req, model="extended", kinetic_iterate="never"))
     ans = json.loads(out)
     ok = rc == 0 and all("cumulants" in s for s in ans.get("species", []))
     check("%s: the extended answer carries its cumulants" % name, ok)
@@ -355,7 +359,7 @@ for name, req in CASES.items():
           (family in ("lognormal_mixture", "coupled_mixture")) == served and
           family in ("lognormal_mixture", "coupled_mixture", "cumulants", "maxwellian"))
     if served:
-        check("%s: no kinetic iterate unless asked" % name,
+        check("%s: \"never\" gives the closure's temperatures, no kinetic iterate" % name,
               "temperatures" not in ans["meta"]["hcs"] and
               not any("the temperatures are one kinetic iterate" in x
                       for x in ans["meta"]["warnings"]))
@@ -399,24 +403,114 @@ check("the cases reach both families of the mixture of Maxwellians (%s)" % sorte
 check("the cases reach both states (the mixture of Maxwellians, the cumulant theory)",
       paths == {True, False}, str(paths))
 
+# the default, light_species (docs/theory.md 6.13): the iterate for exactly
+# the species with 3/4 of their collision rate with partners 10 times
+# heavier (recomputed here from the closure's temperatures and the pair
+# frequencies n_i sigma_ki^2 chi_ki sqrt(T_k/m_k + T_i/m_i)), the same solve
+# as "always" gives that species, and the closure's temperatures for the
+# others, in the closure's scale (their ratios and T_rot/T_tr unchanged)
+
+
+def light_among_heavies(req, closure):
+    spc, T = req["species"], [x["T_tr"] for x in closure["species"]]
+    phi = closure["meta"]["packing_fraction"]
+    out = []
+    for k, a in enumerate(spc):
+        rate = {}
+        for i, b in enumerate(spc):
+            if b["density"] <= 0:
+                continue
+            s = (a["diameter"] + b["diameter"]) / 2
+            # the served contact value (Percus-Yevick's, "pair_correlation"
+            # "py"): 1/(1-phi) + (pi/4) sigma_k sigma_i sum_j n_j sigma_j^2
+            # / (sigma_ki (1-phi)^2)
+            sum2 = sum(c["density"] * c["diameter"] ** 2 for c in spc)
+            chi = 1 / (1 - phi) + math.pi / 4 * a["diameter"] * b["diameter"] * sum2 / (
+                s * (1 - phi) ** 2)
+            rate[i] = b["density"] * s * s * chi * math.sqrt(T[k] / a["mass"] + T[i] / b["mass"])
+        heavy = sum(v for i, v in rate.items() if spc[i]["mass"] >= 10 * a["mass"])
+        if a["density"] > 0 and heavy >= 0.75 * sum(rate.values()):
+            out.append(a["name"])
+    return out
+
+
+def edge(heavy_mass, heavy_density):
+    return {"species": [sp("light", 1, 1, 0.01), sp("heavy", heavy_mass, 2, heavy_density)],
+            "restitution": {"normal": 0.5, "tangential": 0.5}}
+
+
+# the rule's edges: 73 % of the light species' collisions with the heavy
+# one (not picked), 76 % (picked), and 80 % with a partner 9.9 times
+# heavier (not picked) or 10 times (picked)
+LIGHT_EDGES = {"binary, 73 % of collisions with a partner 20 times heavier": edge(20, 0.015),
+               "binary, 76 % of collisions with a partner 20 times heavier": edge(20, 0.018),
+               "binary, 80 % of collisions with a partner 9.9 times heavier": edge(9.9, 0.025),
+               "binary, 80 % of collisions with a partner 10 times heavier": edge(10, 0.025)}
+for name, req in list(CASES.items()) + list(LIGHT_EDGES.items()):
+    _, a = run("temperatures", dict(req, model="extended", kinetic_iterate="never"))
+    rc, b = run("temperatures", dict(req, model="extended"))
+    closure, dflt = json.loads(a), json.loads(b)
+    if closure["meta"]["hcs"].get("closure") not in ("lognormal_mixture", "coupled_mixture"):
+        check("%s: the default iterates nothing off a mixture state" % name,
+              rc == 0 and "temperatures" not in dflt["meta"]["hcs"] and
+              dflt["species"] == closure["species"])
+        continue
+    want = light_among_heavies(req, closure)
+    got = dflt["meta"]["hcs"].get("iterated_species", [])
+    check("%s: the default iterates the light species among heavies, %s (got %s)"
+          % (name, want, got), rc == 0 and got == want and
+          (dflt["meta"]["hcs"].get("temperatures") == "kinetic_iterate") == bool(want))
+    if not want:
+        continue
+    _, c = run("temperatures", dict(req, model="extended", kinetic_iterate="always"))
+    always = json.loads(c)
+    idx = [k for k, x in enumerate(req["species"]) if x["name"] in want]
+    rest = [k for k in range(len(req["species"])) if k not in idx]
+
+    def rot(ans, k):
+        x = ans["species"][k]
+        return x["T_rot"] / x["T_tr"] if x["T_rot"] is not None else None
+    same_solve = all(rot(dflt, k) == rot(always, k) for k in idx) and all(
+        abs(rot(dflt, k) / rot(closure, k) - 1) > 1e-4 for k in idx if rot(dflt, k) is not None)
+    kept = all(rot(dflt, k) is None or abs(rot(dflt, k) / rot(closure, k) - 1) < 1e-12
+               for k in rest) and all(
+        abs(dflt["species"][i]["T_tr"] / dflt["species"][j]["T_tr"] /
+            (closure["species"][i]["T_tr"] / closure["species"][j]["T_tr"]) - 1) < 1e-12
+        for i in rest for j in rest)
+    warned = [x for x in dflt["meta"]["warnings"] if "one kinetic iterate" in x]
+    check("%s: the light species' T_rot/T_tr is always's solve, the others keep the closure's "
+          "ratios, the first species its T_tr, and one warning names exactly the iterated"
+          % name, same_solve and kept and
+          dflt["species"][0]["T_tr"] == closure["species"][0]["T_tr"] and len(warned) == 1 and
+          all((("\"%s\" T_tr" % x["name"]) in warned[0]) == (x["name"] in want)
+              for x in req["species"]))
+    check("%s: the cooling rate and the cumulants stay the closure's" % name,
+          dflt["cooling_rate"] == closure["cooling_rate"] and all(
+              x.get("cumulants") == y.get("cumulants")
+              for x, y in zip(closure["species"], dflt["species"], strict=True)))
+
 # the kinetic iterate on request (docs/theory.md 6.12): it keeps the
 # closure's cooling rate and cumulants and moves its temperatures, says so
 # with its errors, and is declined with a reason where its mode excludes the
 # state; any other value than "never" needs the extended model in the HCS
 ITERATE = {
     "Fig. 1, finite_tails (every spin tail's fourth moment finite)":
-        (CASES["Fig. 1 (the cumulant theory's branch folds)"], "finite_tails", True),
-    "Fig. 2 at beta -0.5, finite_tails (the light species' tail past the pole)":
+        (CASES["Fig. 1 (the cumulant theory's branch folds)"], "finite_tails", ["m1", "m100", "m500"]),
+    "Fig. 2 at beta -0.5, finite_tails (a tail past the pole: the light-species rule)":
         (CASES["Fig. 2 at beta -0.5 (the coupled family: no log-normal root)"], "finite_tails",
-         False),
+         ["m1"]),
+    "one species, coupled family, finite_tails (a tail past the pole, no light species)":
+        (CASES["one species eps 0.7 beta -0.5 (the coupled family)"], "finite_tails", []),
     "Fig. 2 at beta -0.5, always":
-        (CASES["Fig. 2 at beta -0.5 (the coupled family: no log-normal root)"], "always", True),
+        (CASES["Fig. 2 at beta -0.5 (the coupled family: no log-normal root)"], "always",
+         ["m1", "m100", "m500"]),
     "smooth binary, always (no mixture state)":
         ({"species": [sp("a", 1, 1, 0.01), sp("b", 4, 1.5, 0.005)],
-          "restitution": {"normal": 0.8, "tangential": -1}}, "always", False),
+          "restitution": {"normal": 0.8, "tangential": -1}}, "always", []),
 }
-for name, (req, mode, applied) in ITERATE.items():
-    _, a = run("temperatures", dict(req, model="extended"))
+for name, (req, mode, iterated) in ITERATE.items():
+    applied = bool(iterated)
+    _, a = run("temperatures", dict(req, model="extended", kinetic_iterate="never"))
     rc, b = run("temperatures", dict(req, model="extended", kinetic_iterate=mode))
     closure, it = json.loads(a), json.loads(b)
     says = it["meta"]["hcs"].get("temperatures") == "kinetic_iterate"
@@ -432,12 +526,13 @@ for name, (req, mode, applied) in ITERATE.items():
     moved = max(abs(x["T_rot"] / x["T_tr"] / (y["T_rot"] / y["T_tr"]) - 1) for x, y in
                 zip(closure["species"], it["species"], strict=True) if x["T_rot"] is not None)
     warned = [x for x in it["meta"]["warnings"] if "one kinetic iterate" in x]
-    errors_named = bool(warned) and all(("\"%s\" T_tr" % x["name"]) in warned[0]
-                                        for x in it["species"])
+    errors_named = bool(warned) and all((("\"%s\" T_tr" % x["name"]) in warned[0]) ==
+                                        (x["name"] in iterated) for x in it["species"])
     check("%s: keeps the closure's cooling rate and cumulants, moves the temperatures "
-          "(T_rot/T_tr by up to %.1f %%), meta.hcs and a warning with every species' errors say so"
-          % (name, 100 * moved),
+          "(T_rot/T_tr by up to %.1f %%), meta.hcs and a warning with the iterated species' "
+          "errors say so" % (name, 100 * moved),
           rc == 0 and says and same and moved > 1e-3 and errors_named and
+          it["meta"]["hcs"].get("iterated_species") == iterated and
           it["species"][0]["T_tr"] == closure["species"][0]["T_tr"] and
           it["meta"]["error_estimate"] > 1e-3)
     rc2, b2 = run("temperatures", dict(req, model="extended", kinetic_iterate=mode))
@@ -451,6 +546,13 @@ for body, what in (
     pointers = [e.get("pointer") for e in err.get("errors", [])]
     check("kinetic_iterate with %s is refused at /kinetic_iterate" % what,
           rc != 0 and "/kinetic_iterate" in pointers, out[:200])
+# light_species, the default, is a rule: named with the paper's model it
+# changes nothing (the bytes of the request without it)
+_, a = run("temperatures", CASES["Fig. 2 at beta -0.5 (the coupled family: no log-normal root)"])
+rc, b = run("temperatures", dict(CASES["Fig. 2 at beta -0.5 (the coupled family: no log-normal root)"],
+                                 kinetic_iterate="light_species"))
+check("\"light_species\" with the paper's model is accepted and gives the paper's bytes",
+      rc == 0 and a == b)
 
 # out of both theories' range: the paper's temperatures, a warning, no cumulants
 OUT = {
