@@ -768,18 +768,23 @@ below:
   (Fig. 1) and 2.94 (Fig. 2), at or past mu = 4, the cumulant theory's
   pole (the answer warns).  The extended model's mixture of Maxwellians
   (docs/theory.md 6.9), a spread of temperatures that holds such a tail,
-  has a root for all three: Fig. 1's ratios go to -4.7 % (cooling +2.9 %,
-  the light species' MSD at t = 10^4 from -26.8 % to -6.6 %), Fig. 2 at
-  beta = 0.9 from +7.5 % to -0.9 %, and at beta = -0.5, where the
-  light species' T_rot/T_tr settles 31 % below the Maxwellian value within
-  ~40 tau0 and stays (a steady state of the simulation, not a transient),
-  the coupled family puts it at -5.8 % and every other ratio within 1.5 %
-  at t = 10^4 (cooling -11.8 % -> -0.2 %, light MSD -13.6 % -> +1.6 %);
-  the larger deviations of that case in the summary are at t = 102, while
-  the simulation is still relaxing from its start at the paper's
-  temperatures.  Its cumulants, fitted to nothing, land near the simulated
-  ones (rows a20, a02, a11).  The Green-Kubo D is within 7.1 % of the
-  extended model in all three (Fig. 2: 2.6 %; paper: up to 19 %).
+  has a root for all three, and the light species (m1, 96 % of whose
+  collisions are with partners 100 and 500 times heavier) takes its
+  temperatures from one kinetic iterate on it (docs/theory.md 6.13, the
+  default).  Fig. 1's ratios go to -1.7 % (closure alone -4.7 %; cooling
+  +2.9 %, the light species' MSD at t = 10^4 from -26.8 % to -7.1 %),
+  Fig. 2 at beta = 0.9 from +7.5 % to -1.2 %, and at beta = -0.5, where
+  the light species' T_rot/T_tr settles 31 % below the Maxwellian value
+  within ~40 tau0 and stays (a steady state of the simulation, not a
+  transient), to +1.1 % (closure alone -5.8 %) and every other ratio
+  within 1.5 % at t = 10^4 (cooling -11.8 % -> -0.2 %, light MSD -13.6 %
+  -> +1.3 %); the larger deviations of that case in the summary (+20 %)
+  are at t = 102, while the simulation is still relaxing from its start at
+  the paper's temperatures towards its HCS (from its own HCS: 0.9 %, the
+  table "The kinetic iterate").  Its cumulants, fitted to nothing, land
+  near the simulated ones (rows a20, a02, a11).  The Green-Kubo D is
+  within 7.6 % of the extended model in all three (Fig. 2: 2.6 %; paper:
+  up to 19 %).
 - **eps = 1, beta = 0** and **nearly smooth particles** (beta = -0.9):
   T_rot/T_tr within 1-4 % even at T_rot/T_tr = 53; both models' MSD and D
   within 3.2 %.
