@@ -4,8 +4,10 @@
  *
  *   build/bench/kinetic_cost      (make bench-kinetic)
  *
- * First the whole extended answer (temperatures) with the iterate and with
- * the closure alone ("never"), medians of 3: the price of the iterate.
+ * First the whole extended answer (temperatures) with the closure alone
+ * ("never"), the default ("light_species": the iterate for the light
+ * species only, docs/theory.md 6.13) and the iterate for every species
+ * ("always"), medians of 3: the price of the iterate.
  * Then the light species' tagged-particle solve at the served settings and
  * 4096 to 131072 samples (the served count is what GM_KINETIC_EVENTS buys,
  * printed): the wall time (median of 3 seeds), T_rot/T_tr of the first seed
@@ -65,13 +67,14 @@ static double answer_seconds(gm_kinetic_iterate_mode mode, double *ratio)
 
 int main(void)
 {
-    double r_never, r_iterate;
+    double r_never, r_light, r_iterate;
     double t_never = answer_seconds(GM_KINETIC_NEVER, &r_never);
+    double t_light = answer_seconds(GM_KINETIC_LIGHT_SPECIES, &r_light);
     double t_iterate = answer_seconds(GM_KINETIC_ALWAYS, &r_iterate);
-    printf("answer\tseconds\tlight T_rot/T_tr\n");
-    printf("closure (never)\t%.4f\t%.4f\n", t_never, r_never);
-    printf("iterate (always)\t%.4f\t%.4f\n", t_iterate, r_iterate);
-    printf("ratio of costs\t%.0f\n\n", t_iterate / t_never);
+    printf("answer\tseconds\tcost / closure\tlight T_rot/T_tr\n");
+    printf("closure (never)\t%.4f\t1\t%.4f\n", t_never, r_never);
+    printf("default (light_species)\t%.4f\t%.0f\t%.4f\n", t_light, t_light / t_never, r_light);
+    printf("iterate (always)\t%.4f\t%.0f\t%.4f\n\n", t_iterate, t_iterate / t_never, r_iterate);
 
     /* the closure's state, as the iterate sees it */
     gm_scene *s = fig2(GM_KINETIC_NEVER);
