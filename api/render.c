@@ -165,11 +165,15 @@ static void gm_model_estimates(const gm_scene *s, gm_cal_estimate *est, double *
             gm_tracer_estimate(&s->tracer_error[3 * k], &est[k]);
         /* temperatures from a kinetic iterate: the map's estimate is the
          * closure's; the iterate's statistical error (of a ratio: both
-         * species') is added in quadrature, not assumed to cancel */
+         * species', so also a species not iterated when the first one is)
+         * is added in quadrature, not assumed to cancel */
         const double *ke = s->kinetic_error;
-        if (ke != NULL && isfinite(ke[2 * k]) && est[k].available) {
-            double e = hypot(fmax(ke[2 * k], isfinite(ke[2 * k + 1]) ? ke[2 * k + 1] : 0.0),
-                             k > 0 && isfinite(ke[0]) ? ke[0] : 0.0);
+        double own = ke != NULL && isfinite(ke[2 * k])
+                         ? fmax(ke[2 * k], isfinite(ke[2 * k + 1]) ? ke[2 * k + 1] : 0.0)
+                         : 0.0;
+        double first = ke != NULL && k > 0 && isfinite(ke[0]) ? ke[0] : 0.0;
+        if ((own > 0.0 || first > 0.0) && est[k].available) {
+            double e = hypot(own, first);
             est[k].value[GM_CAL_TEMPERATURES] = hypot(est[k].value[GM_CAL_TEMPERATURES], e);
             est[k].uncertainty[GM_CAL_TEMPERATURES] =
                 hypot(est[k].uncertainty[GM_CAL_TEMPERATURES], e);
