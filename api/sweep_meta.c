@@ -31,7 +31,10 @@ void gm_sweep_put_meta(gm_buf *b, const gm_sweep_meta *m)
     if (st->out_of_budget > 0) {
         snprintf(text, sizeof text,
                  "the compute budget of %g s ran out: %zu point(s) were not computed and carry a "
-                 "503 budget-exceeded problem document",
+                 "503 budget-exceeded problem document (a larger budget: --compute-seconds; the "
+                 "extended model's kinetic iterate costs about a second per point for each light "
+                 "species among heavies, docs/theory.md 6.13, and \"kinetic_iterate\": \"never\" "
+                 "skips it)",
                  m->budget, st->out_of_budget);
         gm_json_put_string(b, text);
         first = 0;
