@@ -88,20 +88,13 @@ int gm_scene_kinetic_iterate(gm_scene *s, double xi, double relax, gm_error *err
         }
     gm_tracer_bath_components comp = {C, weight, theta_v, theta_w};
     int status = GM_OK;
-    /* which species: decided on the closure's temperatures, before any moves */
-    unsigned char *pick = malloc(n);
-    if (pick == NULL) {
-        free(block);
-        free(error);
-        return gm_fail(err, GM_ENOMEM, -1, "", "out of memory for the kinetic iterate");
-    }
-    for (size_t k = 0; k < n; k++)
-        pick[k] = (unsigned char)gm_scene_kinetic_species(s, k);
     for (size_t k = 0; k < n && status == GM_OK; k++) {
         T_tr[k] = s->T_tr[k];
         T_rot[k] = s->T_rot[k];
         rel_tr[k] = rel_rot[k] = NAN;
-        if (!pick[k])
+        /* which species: decided on the closure's temperatures, which the
+         * loop leaves in s (the moves come after it) */
+        if (!gm_scene_kinetic_species(s, k))
             continue;
         /* the length as a tracer's (scene_tracers.h): the Green-Kubo window
          * in the paper's tau_v, a warm-up of many relaxation times, each
@@ -138,7 +131,6 @@ int gm_scene_kinetic_iterate(gm_scene *s, double xi, double relax, gm_error *err
             rel_rot[k] = GM_KINETIC_ERROR_INFLATION * r.T_rot_err / r.T_rot;
         }
     }
-    free(pick);
     if (status != GM_OK) {
         free(block);
         free(error);

@@ -140,11 +140,11 @@ def keep_indices(times, n_keep=12):
 def iterated_by_default(bin_dir, request):
     """1 when the extended answer's default takes a species' temperatures
     from the kinetic iterate (meta.hcs.temperatures)."""
-    p = subprocess.run([os.path.join(bin_dir, "granmix"), "temperatures"],
-                       input=json.dumps(dict(request, model="extended")), capture_output=True,
-                       text=True)
-    return p.returncode == 0 and \
-        json.loads(p.stdout)["meta"]["hcs"].get("temperatures") == "kinetic_iterate"
+    try:
+        answer = granmix(bin_dir, "temperatures", dict(request, model="extended"))
+    except RuntimeError:  # a mixture the theory refuses is not picked
+        return False
+    return answer["meta"]["hcs"].get("temperatures") == "kinetic_iterate"
 
 
 def run_point(args, index, request):

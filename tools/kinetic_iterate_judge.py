@@ -108,6 +108,14 @@ def summary(rows):
             "ties": len(rows) - better - worse}
 
 
+def summary_line(label, s):
+    return ("%s %4d species: median |dev| %.2f %% (closure %.2f %%), worst %.1f %% "
+            "(closure %.1f %%), better in %d, worse in %d, the same in %d"
+            % (label, s["species"], 100 * s["median_iterate"], 100 * s["median_closure"],
+               100 * s["worst_iterate"], 100 * s["worst_closure"], s["better"], s["worse"],
+               s["ties"]))
+
+
 def check(out_path, label):
     rows = json.load(open(out_path))["rows"]
     judged = [r for r in rows if r["mode"] == label]
@@ -122,12 +130,7 @@ def check(out_path, label):
                                               r["n_species"] == 1])):
             if not subset:
                 continue
-            s = summary(subset)
-            print("%-30s %4d species: median |dev| %.2f %% (closure %.2f %%), worst %.1f %% "
-                  "(closure %.1f %%), better in %d, worse in %d, the same in %d"
-                  % (mode + ", " + what, s["species"], 100 * s["median_iterate"],
-                     100 * s["median_closure"], 100 * s["worst_iterate"],
-                     100 * s["worst_closure"], s["better"], s["worse"], s["ties"]))
+            print(summary_line("%-30s" % (mode + ", " + what), summary(subset)))
     s = summary(judged)
     conditions = [
         ("1. the median |deviation| falls", s["median_iterate"] < s["median_closure"]),
@@ -141,12 +144,7 @@ def check(out_path, label):
                              ("flagged mixtures", [r for r in judged if r["flagged"]]),
                              ("finite tails", [r for r in judged if not r["flagged"]])):
             if subset:
-                f = summary(subset)
-                print("  %-20s %4d species: median |dev| %.2f %% (closure %.2f %%), worst %.1f %% "
-                      "(closure %.1f %%), better in %d, worse in %d, the same in %d"
-                      % (what, f["species"], 100 * f["median_iterate"], 100 * f["median_closure"],
-                         100 * f["worst_iterate"], 100 * f["worst_closure"], f["better"],
-                         f["worse"], f["ties"]))
+                print(summary_line("  %-20s" % what, summary(subset)))
         flagged_rows = [r for r in judged if r["flagged"]]
         f = summary(flagged_rows) if flagged_rows else None
         conditions.append(("4. on the flagged mixtures, the median falls and better outnumbers "

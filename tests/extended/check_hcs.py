@@ -414,6 +414,7 @@ check("the cases reach both states (the mixture of Maxwellians, the cumulant the
 def light_among_heavies(req, closure):
     spc, T = req["species"], [x["T_tr"] for x in closure["species"]]
     phi = closure["meta"]["packing_fraction"]
+    sum2 = sum(c["density"] * c["diameter"] ** 2 for c in spc)
     out = []
     for k, a in enumerate(spc):
         rate = {}
@@ -424,7 +425,6 @@ def light_among_heavies(req, closure):
             # the served contact value (Percus-Yevick's, "pair_correlation"
             # "py"): 1/(1-phi) + (pi/4) sigma_k sigma_i sum_j n_j sigma_j^2
             # / (sigma_ki (1-phi)^2)
-            sum2 = sum(c["density"] * c["diameter"] ** 2 for c in spc)
             chi = 1 / (1 - phi) + math.pi / 4 * a["diameter"] * b["diameter"] * sum2 / (
                 s * (1 - phi) ** 2)
             rate[i] = b["density"] * s * s * chi * math.sqrt(T[k] / a["mass"] + T[i] / b["mass"])
